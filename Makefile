@@ -1,0 +1,36 @@
+# semifoot_gen: every target creates .venv and installs what it needs.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: run test derive check-generated bench clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+## the main job: reproduce the paper into out/
+run: $(STAMP)
+	$(VENV)/bin/semifoot paper --out out
+
+## the whole test suite (includes the generated-code check)
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+## re-derive the kernels into generated/ (deterministic; < 60 s)
+derive: $(STAMP)
+	$(PY) -m derive
+
+## fail with a diff if generated/ is not what derive/ writes now
+check-generated: $(STAMP)
+	$(PY) -m derive --check
+
+## throughput against lambdify/numpy baselines, measured in the same run
+bench: $(STAMP)
+	$(PY) bench/run.py
+
+clean:
+	rm -rf $(VENV) out build dist src/*.egg-info .pytest_cache .hypothesis

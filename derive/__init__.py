@@ -1,0 +1,1 @@
+"""Symbolic derivations (SymPy); the only package of the project that imports sympy."""

@@ -1,0 +1,266 @@
+"""Compass-like biped with semicircular feet (Asano & Luo, Fig. 1) and its heel-strike.
+
+Everything is derived from positions of point masses; nothing is copied from
+the paper's printed matrices.  Conventions (PAPER-NOTES): angles from the true
+vertical, positive when the hip is ahead of the leg's lower end; theta1 is the
+stance leg.  The ground is inclined by gamma (downhill towards +X); the stance
+foot centre rolls along the slope without slip.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+th1, th2, dth1, dth2 = sp.symbols("th1 th2 dth1 dth2", real=True)
+mH, m, l, a, R, g, gamma, I = sp.symbols("mH m l a R g gamma I", real=True)
+alpha = sp.Symbol("alpha", real=True)
+
+TH = sp.Matrix([th1, th2])
+DTH = sp.Matrix([dth1, dth2])
+PARAMS = [mH, m, l, a, R, g, gamma, I]
+b = l - a
+M_TOTAL = mH + 2 * m
+
+# Along the slope (downhill) and the slope's outward normal.
+T_DIR = sp.Matrix([sp.cos(gamma), -sp.sin(gamma)])
+N_DIR = sp.Matrix([sp.sin(gamma), sp.cos(gamma)])
+
+
+def unit(th):
+    """Unit vector from a leg's lower end to its hip."""
+    return sp.Matrix([sp.sin(th), sp.cos(th)])
+
+
+def stance_points(t1, t2):
+    """Foot centres, hip and the two leg masses; stance foot (leg of t1) rolling.
+
+    Origin: the contact point when t1 = 0 (eq. 5).
+    """
+    c1 = R * t1 * T_DIR + R * N_DIR
+    hip = c1 + (l - R) * unit(t1)
+    m1 = c1 + (a - R) * unit(t1)
+    m2 = hip - b * unit(t2)
+    c2 = hip - (l - R) * unit(t2)
+    return dict(c1=c1, hip=hip, m1=m1, m2=m2, c2=c2)
+
+
+def _vel(p, q, dq):
+    return p.jacobian(q) * dq
+
+
+# ---------------------------------------------------------------- stance dynamics
+def lagrangian_terms():
+    """M(theta), C(theta, dtheta) dtheta, g(theta), E, X_g, dX_g for eq. (1)."""
+    P = stance_points(th1, th2)
+    masses = [(mH, P["hip"]), (m, P["m1"]), (m, P["m2"])]
+    T = sum(mi * (_vel(p, TH, DTH).T * _vel(p, TH, DTH))[0] for mi, p in masses) / 2
+    T += I * (dth1**2 + dth2**2) / 2
+    V = g * sum(mi * p[1] for mi, p in masses)
+    M = sp.Matrix(2, 2, lambda i, j: sp.diff(T, DTH[i], DTH[j]))
+    M = M.applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
+    # Christoffel form of C(theta, dtheta) dtheta.
+    C_dth = sp.Matrix(
+        [
+            sum(
+                (sp.diff(M[i, j], TH[k]) - sp.diff(M[j, k], TH[i]) / 2) * DTH[j] * DTH[k]
+                for j in range(2)
+                for k in range(2)
+            )
+            for i in range(2)
+        ]
+    )
+    grav = sp.Matrix([sp.diff(V, q) for q in TH])
+    C_dth = C_dth.applyfunc(sp.simplify)
+    grav = grav.applyfunc(sp.simplify)
+    E = (DTH.T * M * DTH)[0] / 2 + V
+    Xg = sum(mi * p[0] for mi, p in masses) / M_TOTAL
+    dXg = sp.Matrix([Xg]).jacobian(TH) * DTH
+    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg[0], points=P)
+
+
+def swing_clearance():
+    """Height of the swing foot circle's lowest point over the slope [m].
+
+    The stance foot touches the slope line {x : n.x = 0}; the swing foot circle
+    touches it when n.c2 = R.  Zero on theta1 + theta2 = 2 gamma (for R < l).
+    """
+    P = stance_points(th1, th2)
+    return sp.simplify((N_DIR.T * P["c2"])[0] - R)
+
+
+# ---------------------------------------------------------------- heel-strike
+x1, z1, x2, z2 = sp.symbols("x1 z1 x2 z2", real=True)
+dx1, dz1, dx2, dz2 = sp.symbols("dx1 dz1 dx2 dz2", real=True)
+Q = sp.Matrix([x1, z1, th1, x2, z2, th2])  # eq. (9)
+DQ = sp.Matrix([dx1, dz1, dth1, dx2, dz2, dth2])
+
+
+def extended_mass_matrix():
+    """M-bar(q) of eq. (10): each leg a free body carrying half the hip mass.
+
+    I is each leg's moment of inertia about its mass point (0 for the compass
+    model, the kneed model's leg inertia otherwise).
+    """
+    T = 0
+    for xi, zi, ti, dxi, dzi, dti in ((x1, z1, th1, dx1, dz1, dth1), (x2, z2, th2, dx2, dz2, dth2)):
+        c = sp.Matrix([xi, zi])
+        for mass, s in ((mH / 2, l - R), (m, a - R)):
+            v = _vel(c + s * unit(ti), Q, DQ)
+            T += mass * (v.T * v)[0] / 2
+        T += I * dti**2 / 2
+    return sp.Matrix(6, 6, lambda i, j: sp.simplify(sp.diff(T, DQ[i], DQ[j])))
+
+
+def impact_jacobian():
+    """J_I(q) of eqs. (22)-(28): hips joined, leg 2's foot rolls on the slope."""
+    hip1 = sp.Matrix([x1, z1]) + (l - R) * unit(th1)
+    hip2 = sp.Matrix([x2, z2]) + (l - R) * unit(th2)
+    J_hip = (hip1 - hip2).jacobian(Q)
+    # Rolling of the new stance foot: its centre moves R dtheta2 along the slope.
+    J_roll = sp.Matrix([[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0]]) - sp.Matrix(
+        [[0, 0, 0, 0, 0, R * T_DIR[0]], [0, 0, 0, 0, 0, R * T_DIR[1]]]
+    )
+    return J_hip.col_join(J_roll)
+
+
+def _embedding(stance_first: bool):
+    """q(theta) for leg 1 (stance_first) or leg 2 rolling; H = dq/dtheta."""
+    if stance_first:
+        P = stance_points(th1, th2)
+        c1, c2 = P["c1"], P["c2"]
+    else:
+        P = stance_points(th2, th1)
+        c2, c1 = P["c1"], P["c2"]
+    q = sp.Matrix([c1[0], c1[1], th1, c2[0], c2[1], th2])
+    return q.jacobian(TH)
+
+
+def pre_impact_map():
+    """H(q) of eq. (17): dq^- = H dtheta^-, leg 1 rolling (theta-dependent)."""
+    return _embedding(True).applyfunc(sp.simplify)
+
+
+def post_impact_basis():
+    """H+(q): dq^+ = H+ [dtheta1, dtheta2] with leg 2 rolling; J_I H+ = 0."""
+    return _embedding(False).applyfunc(sp.simplify)
+
+
+def impact_blocks(Mbar, H, Hp):
+    """The three 2 x 2 blocks of the second (null-space) derivation of the impact.
+
+    The post-impact velocity lies in range(H+) and the impulse J_I^T lambda is
+    M-bar-orthogonal to it (H+^T J_I^T = 0, because J_I H+ = 0), so
+    H+^T Mbar (dq+ - dq-) = 0:
+        A w+ = B dtheta^-,  A = H+^T Mbar H+,  B = H+^T Mbar H,
+    with w+ the extended angle rates (leg 1, leg 2) after impact.  The energy
+    lost is 1/2 dtheta^T N dtheta with N = Mpre - B^T A^-1 B, Mpre = H^T Mbar H.
+    Only a 2 x 2 inverse is needed, unlike X_I = J_I Mbar^-1 J_I^T (4 x 4).
+    """
+    Mpre = (H.T * Mbar * H).applyfunc(sp.expand)
+    A = (Hp.T * Mbar * Hp).applyfunc(sp.expand)
+    B = (Hp.T * Mbar * H).applyfunc(sp.expand)
+    return Mpre, A, B
+
+
+def nullspace_N(Mpre, A, B):
+    """N = Mpre - B^T A^-1 B (unsimplified rational expression)."""
+    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    adj = sp.Matrix([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]])
+    return Mpre - B.T * adj * B / det
+
+
+LEVEL_IMPACT = {gamma: 0, th1: alpha, th2: -alpha}  # eq. (19) on level ground
+
+
+def level_impact_N():
+    """N(alpha) of eq. (20) on level ground, by the null-space route."""
+    Mbar, H, Hp = (X.subs(LEVEL_IMPACT) for X in (extended_mass_matrix(), pre_impact_map(), post_impact_basis()))
+    return nullspace_N(*impact_blocks(Mbar, H, Hp))
+
+
+ONES = sp.Matrix([[1, -1], [-1, 1]])
+
+
+def closed_form(N, sub):
+    """Scalar c with N.subs(sub) = c [[1, -1], [-1, 1]] (eqs. 33 and 39).
+
+    Raises if N does not take that form after the substitution.
+    """
+    Ns = N.subs(sub)
+    c = sp.factor(sp.cancel(Ns[0, 0]).subs(sp.sin(alpha) ** 2, 1 - sp.cos(alpha) ** 2))
+    resid = (Ns - c * ONES).applyfunc(lambda e: sp.cancel(sp.expand(e)))
+    if resid != sp.zeros(2, 2):
+        raise AssertionError(f"N{sub} is not a multiple of [[1,-1],[-1,1]]: residual {resid}")
+    return c
+
+
+# ---------------------------------------------------------------- kernels
+def kernels():
+    """Every kernel of generated/compass.py, in file order."""
+    from derive.codegen import Arg, Kernel
+
+    th = Arg("th", [th1, th2], "rad: stance angle, swing angle")
+    dth = Arg("dth", [dth1, dth2], "rad/s")
+    p = Arg("p", PARAMS, "kg, kg, m, m, m, m/s^2, rad, kg m^2")
+    al = Arg("alpha", alpha, "rad, half inter-leg angle at heel-strike (eq. 19)")
+
+    L = lagrangian_terms()
+    P = L["points"]
+    pts = sp.Matrix([[P[k][0], P[k][1]] for k in ("c1", "hip", "m1", "m2", "c2")])
+    Mbar, J, H, Hp = extended_mass_matrix(), impact_jacobian(), pre_impact_map(), post_impact_basis()
+    blocks = [B.subs(LEVEL_IMPACT) for B in impact_blocks(Mbar, H, Hp)]
+    N = nullspace_N(*blocks)
+    N_Rl = closed_form(N, {R: l})
+    N_a0 = closed_form(N, {alpha: 0})
+
+    return [
+        Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (1) [kg m^2].", [th, p], L["M"]),
+        Kernel("bias", "C(theta, dtheta) dtheta + g(theta) of eq. (1) [N m].", [th, dth, p], L["C_dth"] + L["g"]),
+        Kernel("gravity", "Gravity term g(theta) of eq. (1) [N m].", [th, p], L["g"]),
+        Kernel("energy", "Total mechanical energy E = T + V [J] (zero height: the slope line through the origin).", [th, dth, p], L["E"]),
+        Kernel("com_x", "CoM X-position X_g of eq. (5) [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
+        Kernel("com_x_dot", "CoM X-velocity dX_g/dt of eq. (6) [m/s].", [th, dth, p], L["dXg"]),
+        Kernel(
+            "points",
+            "Positions [m] (rows: stance foot centre, hip, stance-leg mass, swing-leg mass, swing foot centre; columns X, Z).",
+            [th, p],
+            pts,
+        ),
+        Kernel(
+            "swing_clearance",
+            "Height [m] of the swing foot circle's lowest point over the slope; heel-strike where it is 0.",
+            [th, p],
+            swing_clearance(),
+            notes=["Zero on theta1 + theta2 = 2 gamma for R < l (derive/compass.py: swing_clearance)."],
+        ),
+        Kernel("ext_mass_matrix", "M-bar(q) of eq. (10) at leg angles th (6 x 6) [kg, kg m, kg m^2].", [th, p], Mbar),
+        Kernel("impact_jacobian", "J_I(q) of eq. (28), generalised to the slope (4 x 6).", [th, p], J),
+        Kernel("pre_impact_map", "H(q) of eq. (17): dq^- = H dtheta^-, leg 1 rolling (6 x 2).", [th, p], H),
+        Kernel("post_impact_basis", "H+(q): dq^+ = H+ w^+, leg 2 rolling; J_I H+ = 0 (6 x 2).", [th, p], Hp),
+        Kernel(
+            "impact_blocks",
+            "Blocks [Mpre, A, B] of the null-space impact derivation at theta = (alpha, -alpha) on level ground.",
+            [al, p],
+            blocks,
+            notes=[
+                "N = Mpre - B^T A^-1 B (eq. 20); w+ = A^-1 B dtheta^- in extended order.",
+                "Level ground suffices: kinetic energy and constraints are invariant under",
+                "rotation, so N on a slope gamma at theta = (gamma + alpha, gamma - alpha)",
+                "is the same matrix (tests check this against the general route).",
+            ],
+        ),
+        Kernel(
+            "n_r_eq_l",
+            "N_{R=l}(alpha) of eqs. (33)-(36), derived: N = N_{R=l} [[1, -1], [-1, 1]] at R = l.",
+            [al, p],
+            N_Rl,
+            notes=["Derived form:", "  " + sp.sstr(N_Rl)],
+        ),
+        Kernel(
+            "n_alpha0",
+            "N_{alpha=0} of eqs. (39)-(40), derived: N = N_{alpha=0} [[1, -1], [-1, 1]] at alpha = 0.",
+            [p],
+            N_a0,
+            notes=["Derived form:", "  " + sp.sstr(N_a0)],
+        ),
+    ]

@@ -1,0 +1,32 @@
+"""semifoot_gen: bipeds with semicircular feet (Asano & Luo), from SymPy to numba.
+
+    from semifoot_gen import CompassParams, impact_singular_values
+    p = CompassParams(R=0.3)
+    impact_singular_values(p, 0.2)
+"""
+
+from semifoot_gen.dynamics import bias, com_x, com_x_dot, energy, gravity, mass_matrix, points
+from semifoot_gen.errors import InputError, KernelManifestError, ParameterError
+from semifoot_gen.impact import HeelStrike, heel_strike, impact_matrix, impact_singular_values, sv_sweep
+from semifoot_gen.params import CompassParams
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CompassParams",
+    "HeelStrike",
+    "InputError",
+    "KernelManifestError",
+    "ParameterError",
+    "bias",
+    "com_x",
+    "com_x_dot",
+    "energy",
+    "gravity",
+    "heel_strike",
+    "impact_matrix",
+    "impact_singular_values",
+    "mass_matrix",
+    "points",
+    "sv_sweep",
+]

@@ -1,0 +1,45 @@
+"""Input checks shared by the public wrappers (clear errors before any kernel runs)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semifoot_gen.errors import InputError
+
+
+def rows(x, n: int, name: str):
+    """``x`` as a C-contiguous float64 array of shape (N, n); also whether it was 1-D."""
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numeric with shape ({n},) or (N, {n}); got {x!r}") from None
+    single = arr.ndim == 1
+    if arr.ndim not in (1, 2) or arr.shape[-1] != n:
+        raise InputError(f"{name} must have shape ({n},) or (N, {n}); got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr.reshape(-1, n))
+    finite(arr, name)
+    return arr, single
+
+
+def finite(arr: np.ndarray, name: str) -> None:
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise InputError(f"{name} is not finite at index {idx}: {arr[idx]}")
+
+
+def angles(x, name: str, lo: float, hi: float, lo_open=False, hi_open=True):
+    """A finite float array of any shape with every entry in the given interval."""
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numeric; got {x!r}") from None
+    finite(arr, name)
+    below = arr <= lo if lo_open else arr < lo
+    above = arr >= hi if hi_open else arr > hi
+    bad = below | above
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if arr.ndim else ()
+        lb, rb = "(" if lo_open else "[", ")" if hi_open else "]"
+        raise InputError(f"{name}={arr[idx]} at index {idx} is outside {lb}{lo}, {hi}{rb}")
+    return arr

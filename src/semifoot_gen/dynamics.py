@@ -1,0 +1,77 @@
+"""Stance dynamics of eq. (1): M(theta) ddtheta + C dtheta + g = S u_H, energy and CoM.
+
+Each function takes the parameters and angles theta (rad) and rates dtheta
+(rad/s) of shape (n,) or (N, n), n the model's number of angles, and returns
+one value per row (or a single value for 1-D input).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semifoot_gen import _checks
+from semifoot_gen.models import model_of
+
+
+def _apply(params, kernel_name, shape, *vectors):
+    model = model_of(params)
+    p = params.vector()
+    n = model.ndof
+    args, single = [], True
+    for name, v in zip(("theta", "dtheta"), vectors):
+        arr, single = _checks.rows(v, n, name)
+        args.append(arr)
+    if len(args) == 2 and args[0].shape != args[1].shape:
+        raise _checks.InputError(f"theta and dtheta differ in shape: {args[0].shape} vs {args[1].shape}")
+    kernel = getattr(model.kernels, kernel_name)
+    count = args[0].shape[0]
+    if shape is None:
+        out = np.array([kernel(*(a[i] for a in args), p) for i in range(count)])
+    else:
+        out = np.empty((count, *(n if s == "n" else s for s in shape)))
+        for i in range(count):
+            kernel(*(a[i] for a in args), p, out[i])
+    return out[0] if single else out
+
+
+def mass_matrix(params, theta):
+    """M(theta) of eq. (1) [kg m^2], shape (n, n) per row."""
+    return _apply(params, "mass_matrix", ("n", "n"), theta)
+
+
+def bias(params, theta, dtheta):
+    """C(theta, dtheta) dtheta + g(theta) of eq. (1) [N m]."""
+    return _apply(params, "bias", ("n",), theta, dtheta)
+
+
+def gravity(params, theta):
+    """g(theta) of eq. (1) [N m]."""
+    return _apply(params, "gravity", ("n",), theta)
+
+
+def energy(params, theta, dtheta):
+    """Total mechanical energy E [J]; dE/dt = dtheta_H u_H (Sec. II-A)."""
+    return _apply(params, "energy", None, theta, dtheta)
+
+
+def com_x(params, theta):
+    """X-position of the centre of mass X_g [m], eq. (5)."""
+    return _apply(params, "com_x", None, theta)
+
+
+def com_x_dot(params, theta, dtheta):
+    """dX_g/dt [m/s], eq. (6)."""
+    return _apply(params, "com_x_dot", None, theta, dtheta)
+
+
+def points(params, theta):
+    """Positions [m] of the model's landmarks (see the kernel's docstring), per row."""
+    model = model_of(params)
+    return _apply(params, "points", (model.npoints, 2), theta)
+
+
+def input_map(params) -> np.ndarray:
+    """S of eq. (1) / (7): the hip torque acts on the stance leg and, reversed, the swing leg."""
+    s = np.zeros(model_of(params).ndof)
+    s[0], s[1] = 1.0, -1.0
+    return s

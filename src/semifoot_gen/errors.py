@@ -1,0 +1,13 @@
+"""Exceptions raised by the runtime."""
+
+
+class ParameterError(ValueError):
+    """Unphysical or malformed parameters; the message lists every problem."""
+
+
+class InputError(ValueError):
+    """A state, angle or grid argument of the wrong shape, or not finite."""
+
+
+class KernelManifestError(RuntimeError):
+    """The generated kernels do not match their manifest or the derive sources."""

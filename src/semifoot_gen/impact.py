@@ -1,0 +1,237 @@
+"""Inelastic heel-strike (Sec. III) and the singular values of N (Sec. IV).
+
+Two derivations of the same impact are kept side by side:
+
+* the paper's route, eqs. (10)-(15): impulse lambda_I = X_I^-1 J_I dq^-,
+  X_I = J_I Mbar^-1 J_I^T, used by :func:`heel_strike`;
+* the null-space route (derive/compass.py: impact_blocks): the post-impact
+  velocity is the Mbar-orthogonal projection of dq^- onto range(H+), used by
+  :func:`impact_matrix`, :func:`impact_singular_values` and :func:`sv_sweep`.
+
+The tests hold one against the other.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from semifoot_gen import _checks
+from semifoot_gen._kernels import compass as K
+from semifoot_gen.errors import InputError
+from semifoot_gen.models import model_of
+
+HALF_PI = 0.5 * math.pi
+
+
+class HeelStrike(NamedTuple):
+    """Result of :func:`heel_strike` (legs already swapped, eq. 15)."""
+
+    theta: np.ndarray  # post-impact [theta1+, theta2+] = [theta2-, theta1-] [rad]
+    dtheta: np.ndarray  # post-impact rates [rad/s]
+    energy_change: float  # Delta E_hs of eq. (12) [J], <= 0
+    impulse: np.ndarray  # lambda_I of eq. (13) [N s]: hip X, hip Z, contact X, contact Z
+
+
+# ------------------------------------------------------------------ numba cores
+@nb.njit(cache=True)
+def heel_strike_core(th, dth, p):
+    """Eqs. (10)-(15) at leg angles th; returns (dtheta+, Delta E_hs, lambda_I).
+
+    Needs Mbar invertible (m > 0 or I > 0).
+    """
+    Mb = np.empty((6, 6))
+    J = np.empty((4, 6))
+    H = np.empty((6, 2))
+    K.ext_mass_matrix(th, p, Mb)
+    K.impact_jacobian(th, p, J)
+    K.pre_impact_map(th, p, H)
+    dq = H @ dth
+    MinvJT = np.linalg.solve(Mb, np.ascontiguousarray(J.T))
+    X = J @ MinvJT
+    lam = np.linalg.solve(X, J @ dq)
+    dqp = dq - MinvJT @ lam
+    dE = 0.5 * (dqp @ (Mb @ dqp)) - 0.5 * (dq @ (Mb @ dq))
+    out = np.empty(2)
+    out[0] = dqp[5]
+    out[1] = dqp[2]
+    return out, dE, lam
+
+
+@nb.njit(cache=True)
+def sym2_pinv(a11, a12, a22):
+    """Inverse of a symmetric PSD 2 x 2 matrix, or its pseudo-inverse when it is singular.
+
+    Singular A arises for massless legs (McGeer's wheel): B lies in range(A)
+    then, so B^T A^+ B is still the right projection.
+    """
+    tr = a11 + a22
+    det = a11 * a22 - a12 * a12
+    if det > 1e-12 * tr * tr:
+        return a22 / det, -a12 / det, a11 / det
+    if tr > 0.0:
+        s = 1.0 / (tr * tr)
+        return a11 * s, a12 * s, a22 * s
+    return 0.0, 0.0, 0.0
+
+
+@nb.njit(cache=True)
+def n_from_blocks(blk):
+    """(N11, N12, N22) of N = Mpre - B^T A^+ B from blk = [Mpre, A, B]."""
+    i11, i12, i22 = sym2_pinv(blk[1, 0, 0], blk[1, 0, 1], blk[1, 1, 1])
+    B = blk[2]
+    # C = A^+ B
+    c00 = i11 * B[0, 0] + i12 * B[1, 0]
+    c01 = i11 * B[0, 1] + i12 * B[1, 1]
+    c10 = i12 * B[0, 0] + i22 * B[1, 0]
+    c11 = i12 * B[0, 1] + i22 * B[1, 1]
+    n11 = blk[0, 0, 0] - (B[0, 0] * c00 + B[1, 0] * c10)
+    n12 = 0.5 * (blk[0, 0, 1] + blk[0, 1, 0]) - 0.5 * (B[0, 0] * c01 + B[1, 0] * c11 + B[0, 1] * c00 + B[1, 1] * c10)
+    n22 = blk[0, 1, 1] - (B[0, 1] * c01 + B[1, 1] * c11)
+    return n11, n12, n22
+
+
+@nb.njit(cache=True)
+def sym2_eigvals(n11, n12, n22):
+    """Eigenvalues sigma1 >= sigma2 of a symmetric 2 x 2 matrix, closed form (eq. 29)."""
+    mean = 0.5 * (n11 + n22)
+    r = math.hypot(0.5 * (n11 - n22), n12)
+    s1 = mean + r
+    # det / s1 avoids the cancellation of mean - r when sigma2 << sigma1.
+    s2 = (n11 * n22 - n12 * n12) / s1 if s1 > 0.0 else mean - r
+    return s1, s2
+
+
+@nb.njit(cache=True)
+def _n_alpha(alpha, p, blk):
+    K.impact_blocks(alpha, p, blk)
+    return n_from_blocks(blk)
+
+
+@nb.njit(cache=True)
+def _n_many(alphas, p, out):
+    blk = np.empty((3, 2, 2))
+    for i in range(alphas.shape[0]):
+        n11, n12, n22 = _n_alpha(alphas[i], p, blk)
+        out[i, 0, 0] = n11
+        out[i, 0, 1] = n12
+        out[i, 1, 0] = n12
+        out[i, 1, 1] = n22
+
+
+@nb.njit(cache=True)
+def _sv_many(alphas, p, out):
+    blk = np.empty((3, 2, 2))
+    for i in range(alphas.shape[0]):
+        out[i, 0], out[i, 1] = sym2_eigvals(*_n_alpha(alphas[i], p, blk))
+
+
+@nb.njit(cache=True, parallel=True)
+def _sv_grid(Rs, alphas, p, s1, s2):
+    for i in nb.prange(Rs.shape[0]):
+        q = p.copy()
+        q[4] = Rs[i]
+        blk = np.empty((3, 2, 2))
+        for j in range(alphas.shape[0]):
+            s1[i, j], s2[i, j] = sym2_eigvals(*_n_alpha(alphas[j], q, blk))
+
+
+# ------------------------------------------------------------------ public API
+def _compass_params(params):
+    """The two-link heel-strike model of a parameter set (Sec. III)."""
+    model = model_of(params)
+    return params if model.name == "compass" else params.heel_strike_params()
+
+
+def heel_strike(params, theta, dtheta) -> HeelStrike:
+    """Inelastic heel-strike of eqs. (10)-(15) at pre-impact angles and rates.
+
+    theta = [theta1-, theta2-] (rad; on level ground usually [alpha, -alpha]),
+    dtheta = [dtheta1-, dtheta2-] (rad/s).  The legs swap: the returned
+    angles are [theta2-, theta1-].  Kneed parameters use their locked
+    two-link model (see :class:`semifoot_gen.KneedParams`).
+    """
+    model = model_of(params)
+    if model.name != "compass":
+        return model.heel_strike(params, theta, dtheta)
+    th, _ = _checks.rows(theta, 2, "theta")
+    dth, _ = _checks.rows(dtheta, 2, "dtheta")
+    if th.shape[0] != 1 or dth.shape[0] != 1:
+        raise InputError(f"heel_strike takes one state: theta and dtheta of shape (2,); got {np.shape(theta)}, {np.shape(dtheta)}")
+    if params.m == 0.0 and params.I == 0.0:
+        raise InputError(
+            "heel_strike needs massive legs (m > 0 or I > 0): with massless legs (McGeer's synthetic wheel) "
+            "the post-impact leg velocities are undetermined; impact_matrix gives the dissipation"
+        )
+    dthp, dE, lam = heel_strike_core(th[0], dth[0], params.vector())
+    return HeelStrike(th[0][::-1].copy(), dthp, float(dE), lam)
+
+
+def impact_matrix(params, alpha):
+    """N(alpha) of eq. (20) [kg m^2]: Delta E_hs = -1/2 dtheta^T N dtheta (eq. 21).
+
+    alpha (rad, half inter-leg angle, 0 <= alpha < pi/2) may be a float or an
+    array; the result has shape (2, 2) or alpha.shape + (2, 2).  On a slope the
+    impact configuration is theta = (gamma + alpha, gamma - alpha); N does not
+    depend on gamma.
+    """
+    p = _compass_params(params).vector()
+    al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
+    flat = np.ascontiguousarray(al.reshape(-1))
+    out = np.empty((flat.size, 2, 2))
+    _n_many(flat, p, out)
+    return out.reshape(al.shape + (2, 2))
+
+
+def impact_singular_values(params, alpha):
+    """(sigma1, sigma2) of N(alpha), eq. (29), in closed form for the symmetric 2 x 2 [kg m^2].
+
+    N is symmetric positive semi-definite, so its singular values are its
+    eigenvalues (PAPER-NOTES 7).  Floats for a float alpha, arrays otherwise.
+    """
+    p = _compass_params(params).vector()
+    al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
+    flat = np.ascontiguousarray(al.reshape(-1))
+    out = np.empty((flat.size, 2))
+    _sv_many(flat, p, out)
+    if al.ndim == 0:
+        return float(out[0, 0]), float(out[0, 1])
+    return out[:, 0].reshape(al.shape), out[:, 1].reshape(al.shape)
+
+
+def sv_sweep(params, R, alpha):
+    """sigma1, sigma2 of N on the grid R x alpha (Fig. 6), in parallel over the cores.
+
+    R: 1-D array of foot radii in [0, l] m; alpha: 1-D array in [0, pi/2) rad.
+    Returns two arrays of shape (len(R), len(alpha)).  Every other parameter
+    comes from ``params``.
+    """
+    hp = _compass_params(params)
+    Rs = np.ascontiguousarray(_checks.angles(R, "R", 0.0, hp.l, hi_open=False), dtype=np.float64)
+    al = np.ascontiguousarray(_checks.angles(alpha, "alpha", 0.0, HALF_PI), dtype=np.float64)
+    if Rs.ndim != 1 or al.ndim != 1:
+        raise InputError(f"R and alpha must be 1-D arrays; got shapes {Rs.shape} and {al.shape}")
+    s1 = np.empty((Rs.size, al.size))
+    s2 = np.empty_like(s1)
+    _sv_grid(Rs, al, hp.vector(), s1, s2)
+    bad = ~(np.isfinite(s1) & np.isfinite(s2))
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise FloatingPointError(f"sv_sweep: non-finite singular value at R[{i}]={Rs[i]}, alpha[{j}]={al[j]}")
+    return s1, s2
+
+
+def closed_form_R_eq_l(params, alpha):
+    """Derived N_{R=l}(alpha) of eqs. (33)-(36) [kg m^2] (evaluated with R = l)."""
+    hp = _compass_params(params)
+    al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
+    p = hp.replace(R=hp.l).vector()
+    return np.vectorize(lambda x: K.n_r_eq_l(x, p), otypes=[float])(al)[()]
+
+
+def closed_form_alpha0(params) -> float:
+    """Derived N_{alpha=0} of eqs. (39)-(40) [kg m^2]."""
+    return float(K.n_alpha0(_compass_params(params).vector()))
