@@ -71,18 +71,18 @@ def _listing(d: Path) -> set[str]:
     return {p.name for p in d.iterdir() if p.is_file() and p.suffix in (".py", ".json")}
 
 
-def check() -> int:
+def check(committed: Path = GENERATED_DIR) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp)
         write(fresh)
-        want, have = _listing(fresh), _listing(GENERATED_DIR) if GENERATED_DIR.is_dir() else set()
+        want, have = _listing(fresh), _listing(committed) if committed.is_dir() else set()
         problems = []
         for name in sorted(want - have):
             problems.append(f"missing from generated/: {name}")
         for name in sorted(have - want):
             problems.append(f"not written by derive (stale or hand-made): generated/{name}")
         for name in sorted(want & have):
-            a = (GENERATED_DIR / name).read_text().splitlines(keepends=True)
+            a = (committed / name).read_text().splitlines(keepends=True)
             b = (fresh / name).read_text().splitlines(keepends=True)
             if a != b:
                 problems.append("".join(difflib.unified_diff(a, b, f"generated/{name} (committed)", f"generated/{name} (derived now)")))
@@ -102,10 +102,11 @@ def main(argv=None) -> int:
         os.execve(sys.executable, [sys.executable, "-m", "derive", *(argv if argv is not None else sys.argv[1:])], env)
     ap = argparse.ArgumentParser(prog="python -m derive", description=__doc__)
     ap.add_argument("--out", type=Path, default=GENERATED_DIR, help="output folder (default: generated/)")
-    ap.add_argument("--check", action="store_true", help="compare a fresh derivation with generated/")
+    ap.add_argument("--check", action="store_true", help="compare a fresh derivation with generated/ (or --committed)")
+    ap.add_argument("--committed", type=Path, default=GENERATED_DIR, help="folder --check compares against")
     args = ap.parse_args(argv)
     if args.check:
-        return check()
+        return check(args.committed)
     t0 = time.perf_counter()
     names = write(args.out)
     print(f"derive: wrote {', '.join(names)} to {args.out} in {time.perf_counter() - t0:.1f} s")

@@ -1,0 +1,41 @@
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings, strategies as st
+
+settings.register_profile(
+    "semifoot", deadline=None, max_examples=int(os.environ.get("HYPOTHESIS_EXAMPLES", "40")),
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("semifoot")
+
+from semifoot_gen import CompassParams  # noqa: E402
+
+
+@pytest.fixture
+def table1():
+    """Table I of the paper: m_H = 10 kg, m = 5 kg, l = 1 m, a = b = 0.5 m."""
+    return CompassParams()
+
+
+@st.composite
+def compass_params(draw, R=None, I=None, gamma=None):
+    """Random physical compass parameters (all strictly inside their ranges)."""
+    l = draw(st.floats(0.5, 2.0))
+    a = l * draw(st.floats(0.1, 0.9))
+    return CompassParams(
+        m_H=draw(st.floats(0.5, 20.0)),
+        m=draw(st.floats(0.2, 10.0)),
+        l=l,
+        a=a,
+        R=l * draw(st.floats(0.0, 1.0)) if R is None else R * l,
+        g=draw(st.floats(1.0, 20.0)),
+        gamma=draw(st.floats(-0.3, 0.3)) if gamma is None else gamma,
+        I=draw(st.floats(0.0, 0.5)) if I is None else I,
+    )
+
+
+def rng_state(seed, n=2, scale_th=0.6, scale_dth=2.0):
+    r = np.random.default_rng(seed)
+    return r.uniform(-scale_th, scale_th, n), r.uniform(-scale_dth, scale_dth, n)

@@ -1,0 +1,106 @@
+"""Stance dynamics of eq. (1) against hand-written references."""
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, strategies as st
+
+from conftest import compass_params, rng_state
+from derive import compass as dc
+from semifoot_gen import CompassParams, InputError, bias, com_x, com_x_dot, energy, gravity, mass_matrix
+
+
+def classical_compass(p, th, dth):
+    """Point-foot compass gait (Goswami, Thuilot & Espiau 1996) in this project's convention.
+
+    Written by hand from the textbook Lagrangian, on level ground, I = 0.
+    """
+    mH, m, l, a, b, g = p.m_H, p.m, p.l, p.a, p.b, p.g
+    c = np.cos(th[0] - th[1])
+    s = np.sin(th[0] - th[1])
+    M = np.array([[(mH + m) * l**2 + m * a**2, -m * l * b * c], [-m * l * b * c, m * b**2]])
+    Cdth = np.array([-m * l * b * s * dth[1] ** 2, m * l * b * s * dth[0] ** 2])
+    G = np.array([-(mH * l + m * a + m * l) * g * np.sin(th[0]), m * b * g * np.sin(th[1])])
+    return M, Cdth, G
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_point_feet_equal_classical_compass(seed, table1):
+    th, dth = rng_state(seed)
+    M, Cdth, G = classical_compass(table1, th, dth)
+    np.testing.assert_allclose(mass_matrix(table1, th), M, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(gravity(table1, th), G, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(bias(table1, th, dth), Cdth + G, rtol=1e-12, atol=1e-12)
+
+
+@given(compass_params(gamma=0.0, I=0.0), st.integers(0, 10**6))
+def test_gravity_is_flat_foot_plus_rolling_term(p, seed):
+    """Sec. II-C: g(theta) = g_flat(theta) + [M R g sin th1, 0] (eq. 8, compass version)."""
+    th, dth = rng_state(seed)
+    _, _, G_flat = classical_compass(p, th, dth)
+    expected = G_flat + np.array([p.M * p.R * p.g * np.sin(th[0]), 0.0])
+    np.testing.assert_allclose(gravity(p, th), expected, rtol=1e-12, atol=1e-12 * p.M * p.g * p.l)
+
+
+def test_mass_matrix_linearises_to_flat_foot(table1):
+    """M(0) with R > 0 equals the flat-foot M(0): the R-terms vanish at theta = 0 to first order."""
+    p = table1.replace(R=0.4)
+    M_flat, _, _ = classical_compass(table1, np.zeros(2), np.zeros(2))
+    np.testing.assert_allclose(mass_matrix(p, [0.0, 0.0]), M_flat, rtol=1e-13)
+    # but not at theta != 0: the paper's equivalence is only for the linearised system
+    assert not np.allclose(mass_matrix(p, [0.3, -0.3]), classical_compass(p, [0.3, -0.3], [0, 0])[0])
+
+
+def _energy_rate(p, th, dth, u):
+    """dE/dt along eq. (1) using the symbolic gradient of E (derive) and the kernels' acceleration."""
+    L = dc.lagrangian_terms()
+    syms = [dc.th1, dc.th2, dc.dth1, dc.dth2] + dc.PARAMS
+    grad = sp.lambdify(syms, [sp.diff(L["E"], s) for s in syms[:4]], "math")
+    vals = [*th, *dth, *p.vector()]
+    dE = np.array(grad(*vals))
+    S = np.array([1.0, -1.0])
+    ddth = np.linalg.solve(mass_matrix(p, th), S * u - bias(p, th, dth))
+    return dE[:2] @ dth + dE[2:] @ ddth
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_energy_rate_is_hip_power(seed):
+    """Sec. II-A: dE/dt = dtheta_H u_H; with u_H = 0 on level ground, dE/dt = 0."""
+    r = np.random.default_rng(seed)
+    p = CompassParams(R=r.uniform(0, 1), gamma=r.uniform(-0.1, 0.1), I=r.uniform(0, 0.2))
+    th, dth = rng_state(seed)
+    u = r.uniform(-5, 5)
+    scale = abs(energy(p, th, dth)) + 1.0
+    assert abs(_energy_rate(p, th, dth, 0.0)) < 1e-11 * scale
+    assert _energy_rate(p, th, dth, u) == pytest.approx((dth[0] - dth[1]) * u, abs=1e-11 * scale)
+
+
+@given(compass_params(gamma=0.0), st.integers(0, 10**6))
+def test_com_matches_eqs_5_and_6(p, seed):
+    th, dth = rng_state(seed)
+    t1, t2 = th
+    mH, m, l, a, b, R, M = p.m_H, p.m, p.l, p.a, p.b, p.R, p.M
+    Xg = R * (t1 - np.sin(t1)) + ((mH * l + m * a + m * l) * np.sin(t1) - m * b * np.sin(t2)) / M
+    dXg = R * dth[0] * (1 - np.cos(t1)) + (
+        (mH * l + m * a + m * l) * dth[0] * np.cos(t1) - m * b * dth[1] * np.cos(t2)
+    ) / M
+    assert com_x(p, th) == pytest.approx(Xg, rel=1e-12, abs=1e-12)
+    assert com_x_dot(p, th, dth) == pytest.approx(dXg, rel=1e-12, abs=1e-12)
+
+
+def test_batched_rows_equal_single_calls(table1):
+    th = np.random.default_rng(1).uniform(-0.5, 0.5, (7, 2))
+    dth = np.random.default_rng(2).uniform(-2, 2, (7, 2))
+    E = energy(table1, th, dth)
+    assert E.shape == (7,)
+    assert E[3] == energy(table1, th[3], dth[3])
+    assert mass_matrix(table1, th).shape == (7, 2, 2)
+
+
+@pytest.mark.parametrize(
+    "theta, msg",
+    [([0.1, 0.2, 0.3], r"shape \(2,\) or \(N, 2\)"), ([0.1, np.nan], "not finite at index"), ("abc", "numeric")],
+)
+def test_bad_state_is_a_clear_error(table1, theta, msg):
+    with pytest.raises(InputError, match=msg):
+        energy(table1, theta, [0.0, 0.0])
