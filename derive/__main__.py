@@ -33,13 +33,18 @@ def derive_sources_hash() -> str:
 
 
 def _modules() -> dict[str, str]:
-    from derive import codegen, compass
+    from derive import codegen, compass, kneed
 
     return {
         "compass.py": codegen.emit_module(
             "derive/compass.py",
             "Compass-like biped with semicircular feet: stance dynamics and heel-strike kernels.",
             compass.kernels(),
+        ),
+        "kneed.py": codegen.emit_module(
+            "derive/kneed.py",
+            "Kneed biped with semicircular feet (Fig. 2): stance dynamics, foot clearance and knee-strike kernels.",
+            kneed.kernels(),
         ),
     }
 

@@ -1,0 +1,196 @@
+"""Kneed biped with semicircular feet (Asano & Luo, Sec. II-C, Fig. 2) and its knee-strike.
+
+Three links, four point masses: the stance leg (knee locked, one link of
+length l1 = l2 + l3, mass m1 at a1 from its lower end, moment of inertia I1
+about that mass), the swing thigh (length l2, mass m2 at b2 from the hip) and
+the swing shank (length l3, mass m3 at b3 from the knee), hip mass m_H.  Each
+shank carries a semicircular foot of radius R centred on the shank at R from
+its lower end; the stance foot rolls on the slope without slip.
+
+Conventions as in derive/compass.py (PAPER-NOTES): angles from the true
+vertical, positive when the upper end of a link is ahead (+X) of its lower
+end; theta = [th1 stance leg, th2 swing thigh, th3 swing shank]; the ground
+is inclined by gamma, downhill towards +X.  Everything is derived from
+point-mass positions; nothing is copied from the paper's printed eq. (8).
+
+Thigh and shank are point masses (eq. 8).  The stance leg's I1 exists so that
+the stance leg can equal the locked swing leg: with m1 = m2 + m3, a1 its
+centre of mass and I1 = m2 m3 / (m2 + m3) (l2 - b2 + b3)^2, the model with
+th3 = th2 is the compass model of derive/compass.py with m = m1, l = l1,
+a = a1, I = I1 (tests check it).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from derive.compass import N_DIR, T_DIR, _vel, unit
+
+th1, th2, th3 = sp.symbols("th1 th2 th3", real=True)
+dth1, dth2, dth3 = sp.symbols("dth1 dth2 dth3", real=True)
+mH, m1, m2, m3 = sp.symbols("mH m1 m2 m3", real=True)
+l2, l3, a1, b2, b3, R, g, gamma, I1 = sp.symbols("l2 l3 a1 b2 b3 R g gamma I1", real=True)
+
+TH = sp.Matrix([th1, th2, th3])
+DTH = sp.Matrix([dth1, dth2, dth3])
+PARAMS = [mH, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]
+PARAM_UNITS = "kg, kg, kg, kg, m, m, m, m, m, m, m/s^2, rad, kg m^2"
+l1 = l2 + l3
+M_TOTAL = mH + m1 + m2 + m3
+
+POINT_NAMES = (
+    "stance foot centre",
+    "hip",
+    "swing knee",
+    "swing foot centre",
+    "stance-leg mass m1",
+    "thigh mass m2",
+    "shank mass m3",
+    "stance knee",
+)
+
+
+def stance_points(t1, t2, t3):
+    """Landmarks of Fig. 2 with the stance foot (leg of t1) rolling; origin: contact at t1 = 0."""
+    c1 = R * t1 * T_DIR + R * N_DIR
+    hip = c1 + (l1 - R) * unit(t1)
+    knee = hip - l2 * unit(t2)
+    return {
+        "c1": c1,
+        "hip": hip,
+        "knee": knee,
+        "c3": knee - (l3 - R) * unit(t3),
+        "p1": c1 + (a1 - R) * unit(t1),
+        "p2": hip - b2 * unit(t2),
+        "p3": knee - b3 * unit(t3),
+        "knee1": c1 + (l3 - R) * unit(t1),
+    }
+
+
+POINT_KEYS = ("c1", "hip", "knee", "c3", "p1", "p2", "p3", "knee1")
+
+
+def _masses(P):
+    return [(mH, P["hip"]), (m1, P["p1"]), (m2, P["p2"]), (m3, P["p3"])]
+
+
+def _christoffel(M, q, dq):
+    n = len(q)
+    return sp.Matrix(
+        [
+            sum(
+                (sp.diff(M[i, j], q[k]) - sp.diff(M[j, k], q[i]) / 2) * dq[j] * dq[k]
+                for j in range(n)
+                for k in range(n)
+            )
+            for i in range(n)
+        ]
+    )
+
+
+def lagrangian_terms():
+    """M(theta), C(theta, dtheta) dtheta, g(theta), E, X_g, dX_g of eq. (7)."""
+    P = stance_points(th1, th2, th3)
+    masses = _masses(P)
+    T = sum(mi * (_vel(p, TH, DTH).T * _vel(p, TH, DTH))[0] for mi, p in masses) / 2
+    T += I1 * dth1**2 / 2
+    V = g * sum(mi * p[1] for mi, p in masses)
+    M = sp.Matrix(3, 3, lambda i, j: sp.trigsimp(sp.expand(sp.diff(T, DTH[i], DTH[j]))))
+    C_dth = _christoffel(M, TH, DTH).applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
+    grav = sp.Matrix([sp.trigsimp(sp.expand(sp.diff(V, q))) for q in TH])
+    E = (DTH.T * M * DTH)[0] / 2 + V
+    Xg = sum(mi * p[0] for mi, p in masses) / M_TOTAL
+    dXg = (sp.Matrix([Xg]).jacobian(TH) * DTH)[0]
+    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg, points=P)
+
+
+def flat_foot_gravity_eq8():
+    """The flat-foot part of eq. (8) with the factor g restored (PAPER-NOTES 5), level ground."""
+    return g * sp.Matrix(
+        [
+            -(mH * l1 + m1 * a1 + m2 * l1 + m3 * l1) * sp.sin(th1),
+            (m2 * b2 + m3 * l2) * sp.sin(th2),
+            m3 * b3 * sp.sin(th3),
+        ]
+    )
+
+
+def swing_clearance():
+    """Height [m] of the lowest point of the swing foot circle over the slope line.
+
+    The swing foot is the circle of radius R centred at c3 on the shank; the
+    slope line is {x : n.x = 0} (the stance foot touches it).  For R = 0 it is
+    the height of the shank's lower end.
+    """
+    P = stance_points(th1, th2, th3)
+    return sp.trigsimp(sp.expand((N_DIR.T * P["c3"])[0] - R))
+
+
+# ---------------------------------------------------------------- knee-strike
+KNEE_LOCK = sp.Matrix([[1, 0], [0, 1], [0, 1]])  # dtheta = KNEE_LOCK [dth1, dth2] with th3 = th2
+
+
+def knee_constraint_jacobian():
+    """J_k with J_k dtheta = dth3 - dth2: the locked knee's velocity constraint."""
+    return sp.Matrix([[0, -1, 1]])
+
+
+def knee_strike_blocks(M):
+    """(A, B) of the knee-strike: A w+ = B dtheta^-, A = S^T M S, B = S^T M.
+
+    The knee impulse is J_k^T lambda and S^T J_k^T = 0, so S^T M (S w+ - dtheta^-) = 0:
+    the generalized momenta S^T M dtheta conjugate to the locked motion are conserved.
+    """
+    S = KNEE_LOCK
+    return (S.T * M * S).applyfunc(lambda e: sp.trigsimp(sp.expand(e))), (S.T * M).applyfunc(sp.expand)
+
+
+# ---------------------------------------------------------------- kernels
+def kernels():
+    """Every kernel of generated/kneed.py, in file order."""
+    from derive.codegen import Arg, Kernel
+
+    th = Arg("th", [th1, th2, th3], "rad: stance leg, swing thigh, swing shank")
+    dth = Arg("dth", [dth1, dth2, dth3], "rad/s")
+    p = Arg("p", PARAMS, PARAM_UNITS)
+
+    L = lagrangian_terms()
+    P = L["points"]
+    pts = sp.Matrix([[P[k][0], P[k][1]] for k in POINT_KEYS])
+    A, _ = knee_strike_blocks(L["M"])
+    rows = ", ".join(POINT_NAMES)
+
+    return [
+        Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (7) [kg m^2] (3 x 3).", [th, p], L["M"]),
+        Kernel("bias", "C(theta, dtheta) dtheta + g(theta) of eq. (7) [N m].", [th, dth, p], L["C_dth"] + L["g"]),
+        Kernel("gravity", "Gravity term g(theta) of eq. (7) [N m] (eq. 8 on level ground).", [th, p], L["g"]),
+        Kernel(
+            "energy",
+            "Total mechanical energy E = T + V [J] (zero height: the slope line through the origin).",
+            [th, dth, p],
+            L["E"],
+        ),
+        Kernel("com_x", "CoM X-position X_g [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
+        Kernel("com_x_dot", "CoM X-velocity dX_g/dt [m/s] (eq. 4 uses it for UVPDW).", [th, dth, p], L["dXg"]),
+        Kernel("points", f"Positions [m] (rows: {rows}; columns X, Z).", [th, p], pts),
+        Kernel(
+            "swing_clearance",
+            "Height [m] of the lowest point of the swing sole (foot circle on the shank) over the slope.",
+            [th, p],
+            swing_clearance(),
+            notes=["With th3 = th2 it is zero on theta1 + theta2 = 2 gamma (the compass guard)."],
+        ),
+        Kernel(
+            "knee_lock_map",
+            "S_k of the knee-strike: dtheta = S_k [dth1, dth2] once the knee is locked (3 x 2).",
+            [p],
+            KNEE_LOCK,
+            notes=["Knee-strike: S_k^T M S_k w+ = S_k^T M dtheta^- (derive/kneed.py: knee_strike_blocks)."],
+        ),
+        Kernel(
+            "locked_mass_matrix",
+            "S_k^T M(theta) S_k [kg m^2] (2 x 2): the knee-locked model's inertia matrix at th3 = th2.",
+            [th, p],
+            A,
+        ),
+    ]
