@@ -9,6 +9,8 @@ from semifoot_gen.dynamics import bias, com_x, com_x_dot, energy, gravity, mass_
 from semifoot_gen.errors import InputError, KernelManifestError, ParameterError
 from semifoot_gen.impact import HeelStrike, heel_strike, impact_matrix, impact_singular_values, sv_sweep
 from semifoot_gen.params import CompassParams
+from semifoot_gen.kneed_params import KneedParams
+from semifoot_gen.kneed import KneeStrike, knee_strike
 
 __version__ = "0.1.0"
 
@@ -16,6 +18,8 @@ __all__ = [
     "CompassParams",
     "HeelStrike",
     "InputError",
+    "KneeStrike",
+    "KneedParams",
     "KernelManifestError",
     "ParameterError",
     "bias",
@@ -26,6 +30,7 @@ __all__ = [
     "heel_strike",
     "impact_matrix",
     "impact_singular_values",
+    "knee_strike",
     "mass_matrix",
     "points",
     "sv_sweep",

@@ -58,5 +58,6 @@ GENERATED_DIR = Path(_generated_pkg.__file__).resolve().parent
 MANIFEST = check_manifest(GENERATED_DIR)
 
 from semifoot_gen.generated import compass  # noqa: E402  (only after the check)
+from semifoot_gen.generated import kneed  # noqa: E402
 
-__all__ = ["compass", "MANIFEST", "GENERATED_DIR", "check_manifest"]
+__all__ = ["compass", "kneed", "MANIFEST", "GENERATED_DIR", "check_manifest"]

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import ModuleType
+from typing import Callable, Optional
 
 from semifoot_gen import _kernels
+from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.params import CompassParams
 
 
@@ -15,10 +17,18 @@ class Model:
     kernels: ModuleType
     ndof: int
     npoints: int
+    heel_strike: Optional[Callable] = None  # for models other than compass: (params, theta, dtheta) -> HeelStrike
+
+
+def _kneed_heel_strike(params, theta, dtheta):
+    from semifoot_gen.kneed import heel_strike  # late: semifoot_gen.kneed imports impact, which imports this module
+
+    return heel_strike(params, theta, dtheta)
 
 
 COMPASS = Model("compass", _kernels.compass, ndof=2, npoints=5)
-_MODELS = {CompassParams: COMPASS}
+KNEED = Model("kneed", _kernels.kneed, ndof=3, npoints=8, heel_strike=_kneed_heel_strike)
+_MODELS = {CompassParams: COMPASS, KneedParams: KNEED}
 
 
 def model_of(params) -> Model:

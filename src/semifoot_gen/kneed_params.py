@@ -1,0 +1,156 @@
+"""Parameters of the kneed biped with semicircular feet (Fig. 2), validated once at construction."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from semifoot_gen.errors import ParameterError
+from semifoot_gen.params import CompassParams
+
+
+@dataclasses.dataclass(frozen=True)
+class KneedParams:
+    """Kneed biped with semicircular feet (Sec. II-C, Fig. 2).
+
+    Field   default  unit     valid range           meaning
+    m_H     10.0     kg       > 0                   hip point mass (Table I)
+    m2      3.5      kg       >= 0                  thigh point mass
+    m3      1.5      kg       > 0                   shank point mass (foot included)
+    l2      0.5      m        > 0                   thigh length (hip to knee)
+    l3      0.5      m        > 0                   shank length (knee to the shank's lower end)
+    b2      0.25     m        0 <= b2 <= l2         thigh mass position from the hip
+    b3      0.25     m        0 < b3 <= l3          shank mass position from the knee
+    R       0.0      m        0 <= R <= l3          foot radius; the foot circle is centred on
+                                                    the shank at R from its lower end
+    g       9.81     m/s^2    > 0                   gravity
+    gamma   0.0      rad      -pi/4 < gamma < pi/4  ground slope, downhill towards +X
+
+    The stance leg is the locked swing leg (legs swap at every heel-strike), so
+    its parameters follow from the fields above rather than being set apart:
+    ``m1 = m2 + m3``, ``a1`` = the locked leg's centre of mass measured from its
+    lower end, ``I1`` = its moment of inertia about that centre,
+    ``m2 m3 / (m2 + m3) (l2 - b2 + b3)^2`` (two point masses), ``l1 = l2 + l3``.
+
+    Origin of the defaults: the paper omits the kneed parameters ("the
+    physical parameter settings are omitted").  m_H = 10 kg, m2 + m3 = 5 kg
+    and l1 = 1 m are Table I's compass values (Fig. 4 keeps m2 + m3 = 5 kg);
+    the thigh and shank masses sit at their links' midpoints; the split
+    m2 = 3.5 kg, m3 = 1.5 kg follows the paper's advice that the shank be
+    "sufficiently lighter than the thigh" for foot clearance, and is chosen
+    here (not from the paper).  R = 0 by default like CompassParams; Fig. 3
+    uses R = 0.4 m.
+
+    Construction raises one :class:`ParameterError` (a ``ValueError``) that
+    lists every problem.
+    """
+
+    m_H: float = 10.0
+    m2: float = 3.5
+    m3: float = 1.5
+    l2: float = 0.5
+    l3: float = 0.5
+    b2: float = 0.25
+    b3: float = 0.25
+    R: float = 0.0
+    g: float = 9.81
+    gamma: float = 0.0
+
+    def __post_init__(self):
+        problems = []
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool):
+                problems.append(f"{f.name}={v!r} is not a number")
+                continue
+            try:
+                fv = float(v)
+            except (TypeError, ValueError):
+                problems.append(f"{f.name}={v!r} is not a number")
+                continue
+            if not math.isfinite(fv):
+                problems.append(f"{f.name}={v!r} is not finite")
+                continue
+            object.__setattr__(self, f.name, fv)
+        if not problems:
+            problems = _kneed_problems(self)
+        if problems:
+            raise ParameterError(f"invalid {type(self).__name__}: " + "; ".join(problems))
+
+    # ---------------------------------------------------------------- derived
+    @property
+    def l1(self) -> float:
+        """Leg length l2 + l3 [m] (stance leg, and swing leg with the knee extended)."""
+        return self.l2 + self.l3
+
+    @property
+    def m1(self) -> float:
+        """Stance-leg mass m2 + m3 [kg]."""
+        return self.m2 + self.m3
+
+    @property
+    def a1(self) -> float:
+        """Locked leg's centre of mass from its lower end [m]."""
+        return (self.m2 * (self.l1 - self.b2) + self.m3 * (self.l3 - self.b3)) / self.m1
+
+    @property
+    def I1(self) -> float:
+        """Locked leg's moment of inertia about its centre of mass [kg m^2]."""
+        d = self.l2 - self.b2 + self.b3  # distance between the thigh and shank masses
+        return self.m2 * self.m3 / self.m1 * d * d
+
+    @property
+    def M(self) -> float:
+        """Total mass m_H + m1 + m2 + m3 [kg]."""
+        return self.m_H + self.m1 + self.m2 + self.m3
+
+    def heel_strike_params(self) -> CompassParams:
+        """The two-link model of Sec. III (both knees locked) as compass parameters.
+
+        m = m1, l = l1, a = a1, I = I1 (the paper's M_i33 with the leg inertia
+        I), same R, g, gamma.  With th3 = th2 the kneed model is exactly this
+        compass model (tests/test_kneed.py checks it).
+        """
+        return CompassParams(m_H=self.m_H, m=self.m1, l=self.l1, a=self.a1, R=self.R, g=self.g, gamma=self.gamma, I=self.I1)
+
+    def replace(self, **changes) -> "KneedParams":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def vector(self) -> np.ndarray:
+        """Kernel parameter vector [m_H, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]."""
+        return np.array(
+            [self.m_H, self.m1, self.m2, self.m3, self.l2, self.l3, self.a1, self.b2, self.b3, self.R, self.g, self.gamma, self.I1]
+        )
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _kneed_problems(p: KneedParams) -> list[str]:
+    problems = []
+    if p.m_H <= 0:
+        problems.append(f"m_H={p.m_H} must be > 0 kg")
+    if p.m2 < 0:
+        problems.append(f"m2={p.m2} must be >= 0 kg")
+    if p.m3 <= 0:
+        problems.append(f"m3={p.m3} must be > 0 kg (a massless shank makes the free-knee inertia matrix singular)")
+    if p.l2 <= 0:
+        problems.append(f"l2={p.l2} must be > 0 m")
+    if p.l3 <= 0:
+        problems.append(f"l3={p.l3} must be > 0 m")
+    if not 0 <= p.b2 <= p.l2:
+        problems.append(f"b2={p.b2} must lie in [0, l2={p.l2}] m")
+    if not 0 < p.b3 <= p.l3:
+        problems.append(f"b3={p.b3} must lie in (0, l3={p.l3}] m")
+    if not 0 <= p.R <= p.l3:
+        problems.append(f"R={p.R} must lie in [0, l3={p.l3}] m (the foot sits on the shank)")
+    if p.g <= 0:
+        problems.append(f"g={p.g} must be > 0 m/s^2")
+    if not -math.pi / 4 < p.gamma < math.pi / 4:
+        problems.append(f"gamma={p.gamma} must lie in (-pi/4, pi/4) rad")
+    if not problems and not 0 < p.a1 < p.l1:
+        problems.append(f"the leg's centre of mass a1={p.a1} from its lower end must lie in (0, l1={p.l1}) m")
+    return problems
