@@ -212,6 +212,11 @@ def kernels():
     N = nullspace_N(*blocks)
     N_Rl = closed_form(N, {R: l})
     N_a0 = closed_form(N, {alpha: 0})
+    # Point-mass legs (I = 0, the paper's case): the factor m then cancels, so
+    # these stay finite for McGeer's massless legs where the general forms are 0/0.
+    N0 = N.subs(I, 0)
+    N_Rl_pt = closed_form(N0, {R: l})
+    N_a0_pt = closed_form(N0, {alpha: 0})
 
     return [
         Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (1) [kg m^2].", [th, p], L["M"]),
@@ -262,5 +267,19 @@ def kernels():
             [p],
             N_a0,
             notes=["Derived form:", "  " + sp.sstr(N_a0)],
+        ),
+        Kernel(
+            "n_r_eq_l_point_legs",
+            "N_{R=l}(alpha) for point-mass legs (I = 0, ignores p[7]), the setting of eqs. (35)-(36).",
+            [al, p],
+            N_Rl_pt,
+            notes=["Derived form:", "  " + sp.sstr(N_Rl_pt)],
+        ),
+        Kernel(
+            "n_alpha0_point_legs",
+            "N_{alpha=0} for point-mass legs (I = 0, ignores p[7]), the setting of eq. (40).",
+            [p],
+            N_a0_pt,
+            notes=["Derived form:", "  " + sp.sstr(N_a0_pt)],
         ),
     ]

@@ -626,3 +626,51 @@ def n_alpha0(p):
     t10 = m*mH
     t11 = (m*m)
     return t0*(I - m*t5 + t2 + t3)*(mH*t3 - t10*t5 + t6 + t8 + t9)/((I*I) + (a*a*a*a)*t11 - (a*a*a)*t11*t4 - 2.0*a*(l*l*l)*t10 - a*l*t8 + (l*l*l*l)*t10 + t0*t1*t11 + t0*t6 + t0*t9 + t2*t7 + t3*t7)
+
+
+# Total ops: 31
+@nb.njit(cache=True, nogil=True)
+def n_r_eq_l_point_legs(alpha, p):
+    """N_{R=l}(alpha) for point-mass legs (I = 0, ignores p[7]), the setting of eqs. (35)-(36).
+
+    Arguments, in order:
+      alpha: float  (rad, half inter-leg angle at heel-strike (eq. 19))
+      p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
+    Returns a float.
+
+    Derived form:
+
+      -l**2*m*(a - l)**2*(2*m*cos(alpha)**2 - 2*m - mH)/(a**2*m + 2*a*l*m*cos(alpha) - 2*a*l*m - l**2*m*cos(alpha)**2 - 2*l**2*m*cos(alpha) + 3*l**2*m + l**2*mH)
+    """
+    mH = p[0]
+    m = p[1]
+    l = p[2]
+    a = p[3]
+    t0 = (l*l)
+    t1 = 2.0*m
+    t2 = a*l*t1
+    t3 = m*t0
+    t4 = math.cos(alpha)
+    t5 = (t4*t4)
+    return -t3*((a - l)*(a - l))*(2.0*m*t5 - mH - t1)/((a*a)*m + mH*t0 - t0*t1*t4 + t2*t4 - t2 - t3*t5 + 3.0*t3)
+
+
+# Total ops: 10
+@nb.njit(cache=True, nogil=True)
+def n_alpha0_point_legs(p):
+    """N_{alpha=0} for point-mass legs (I = 0, ignores p[7]), the setting of eq. (40).
+
+    Arguments, in order:
+      p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
+    Returns a float.
+
+    Derived form:
+
+      l**2*m*mH*(a - l)**2/(a**2*m + l**2*mH)
+    """
+    mH = p[0]
+    m = p[1]
+    l = p[2]
+    a = p[3]
+    t0 = (l*l)*mH
+    return m*t0*((a - l)*(a - l))/((a*a)*m + t0)

@@ -225,13 +225,20 @@ def sv_sweep(params, R, alpha):
 
 
 def closed_form_R_eq_l(params, alpha):
-    """Derived N_{R=l}(alpha) of eqs. (33)-(36) [kg m^2] (evaluated with R = l)."""
+    """Derived N_{R=l}(alpha) of eqs. (33)-(36) [kg m^2] (evaluated with R = l).
+
+    With I = 0 the point-mass-leg form is used, in which the factor m cancels
+    (finite for McGeer's massless legs); with I > 0 the general form.
+    """
     hp = _compass_params(params)
     al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     p = hp.replace(R=hp.l).vector()
-    return np.vectorize(lambda x: K.n_r_eq_l(x, p), otypes=[float])(al)[()]
+    kernel = K.n_r_eq_l_point_legs if hp.I == 0.0 else K.n_r_eq_l
+    return np.vectorize(lambda x: kernel(x, p), otypes=[float])(al)[()]
 
 
 def closed_form_alpha0(params) -> float:
-    """Derived N_{alpha=0} of eqs. (39)-(40) [kg m^2]."""
-    return float(K.n_alpha0(_compass_params(params).vector()))
+    """Derived N_{alpha=0} of eqs. (39)-(40) [kg m^2] (point-mass-leg form when I = 0)."""
+    hp = _compass_params(params)
+    kernel = K.n_alpha0_point_legs if hp.I == 0.0 else K.n_alpha0
+    return float(kernel(hp.vector()))
