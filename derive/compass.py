@@ -14,6 +14,7 @@ import sympy as sp
 th1, th2, dth1, dth2 = sp.symbols("th1 th2 dth1 dth2", real=True)
 mH, m, l, a, R, g, gamma, I = sp.symbols("mH m l a R g gamma I", real=True)
 alpha = sp.Symbol("alpha", real=True)
+c_alpha = sp.Symbol("c_alpha", real=True)  # cos(alpha): the impact blocks depend on alpha only through it
 
 TH = sp.Matrix([th1, th2])
 DTH = sp.Matrix([dth1, dth2])
@@ -181,6 +182,13 @@ def level_impact_N():
 ONES = sp.Matrix([[1, -1], [-1, 1]])
 
 
+def _in_cos_alpha(e):
+    """e as a polynomial in cos(alpha) (sin^2 = 1 - cos^2): fewer operations in the kernel."""
+    c = sp.cos(alpha)
+    e = sp.expand(sp.expand_trig(e)).subs(sp.sin(alpha) ** 2, 1 - c**2)
+    return sp.collect(sp.expand(e), c)
+
+
 def closed_form(N, sub):
     """Scalar c with N.subs(sub) = c [[1, -1], [-1, 1]] (eqs. 33 and 39).
 
@@ -203,12 +211,14 @@ def kernels():
     dth = Arg("dth", [dth1, dth2], "rad/s")
     p = Arg("p", PARAMS, "kg, kg, m, m, m, m/s^2, rad, kg m^2")
     al = Arg("alpha", alpha, "rad, half inter-leg angle at heel-strike (eq. 19)")
+    ca = Arg("c_alpha", c_alpha, "cos(alpha), alpha the half inter-leg angle at heel-strike (eq. 19)")
 
     L = lagrangian_terms()
     P = L["points"]
     pts = sp.Matrix([[P[k][0], P[k][1]] for k in ("c1", "hip", "m1", "m2", "c2")])
     Mbar, J, H, Hp = extended_mass_matrix(), impact_jacobian(), pre_impact_map(), post_impact_basis()
-    blocks = [B.subs(LEVEL_IMPACT) for B in impact_blocks(Mbar, H, Hp)]
+    blocks = [B.subs(LEVEL_IMPACT).applyfunc(_in_cos_alpha) for B in impact_blocks(Mbar, H, Hp)]
+    blocks_c = [B.subs(sp.cos(alpha), c_alpha) for B in blocks]
     N = nullspace_N(*blocks)
     N_Rl = closed_form(N, {R: l})
     N_a0 = closed_form(N, {alpha: 0})
@@ -245,8 +255,8 @@ def kernels():
         Kernel(
             "impact_blocks",
             "Blocks [Mpre, A, B] of the null-space impact derivation at theta = (alpha, -alpha) on level ground.",
-            [al, p],
-            blocks,
+            [ca, p],
+            blocks_c,
             notes=[
                 "N = Mpre - B^T A^-1 B (eq. 20); w+ = A^-1 B dtheta^- in extended order.",
                 "Level ground suffices: kinetic energy and constraints are invariant under",

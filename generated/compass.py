@@ -461,13 +461,13 @@ def post_impact_basis(th, p, out):
     out[5, 1] = 1.0
 
 
-# Total ops: 135
+# Total ops: 70
 @nb.njit(cache=True, nogil=True)
-def impact_blocks(alpha, p, out):
+def impact_blocks(c_alpha, p, out):
     """Blocks [Mpre, A, B] of the null-space impact derivation at theta = (alpha, -alpha) on level ground.
 
     Arguments, in order:
-      alpha: float  (rad, half inter-leg angle at heel-strike (eq. 19))
+      c_alpha: float  (cos(alpha), alpha the half inter-leg angle at heel-strike (eq. 19))
       p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
       out: float64[3, 2, 2], filled in place
 
@@ -485,67 +485,50 @@ def impact_blocks(alpha, p, out):
     a = p[3]
     R = p[4]
     I = p[7]
-    t0 = (R*R)
-    t1 = m*t0
-    t2 = mH*t0
-    t3 = math.cos(alpha)
-    t4 = (t3*t3)
-    t5 = t1*t4
-    t6 = (math.sin(alpha)*math.sin(alpha))
-    t7 = t1*t6
-    t8 = ((1.0/2.0))*t2
-    t9 = t4*t8
-    t10 = t6*t8
-    t11 = (l*l)
-    t12 = mH*t11
-    t13 = ((1.0/2.0))*t12
-    t14 = t13*t4
-    t15 = t13*t6
-    t16 = R*l
-    t17 = mH*t16
-    t18 = t17*t4
-    t19 = t17*t6
-    t20 = m*t16
-    t21 = t20*t6
-    t22 = 2.0*t21
-    t23 = m*t11
-    t24 = t23*t6
-    t25 = (a*a)*m
-    t26 = t23*t4
-    t27 = -t17
-    t28 = a*m
-    t29 = R*t28
-    t30 = 2.0*t29
-    t31 = -t30
-    t32 = I + t13 + t24 + t25 + t26 + t27 + t31
-    t33 = 2.0*t3
-    t34 = t20*t4
-    t35 = -4.0*t1*t3 + t17*t33 - t2*t33 + t20*t33 + t3*t30 - 2.0*t34
-    t36 = 3.0*t1 + t10 + t14 + t15 - t18 - t19 + ((3.0/2.0))*t2 - t22 + t32 + t35 + t5 + t7 + t9
-    t37 = l*t28
-    t38 = t37*t4
-    t39 = t29*t4
-    t40 = t37*t6
-    t41 = -t20*t3 + t29*t3 + t29*t6 + t34 - t40
-    t42 = -t21 + t24 - t26 + t38 - t39 + t41
-    t43 = 2.0*t38
-    t44 = t30*t4
-    t45 = t30*t6 - 2.0*t40
-    t46 = t1 - t10 - t14 - t15 + t18 + t19 - t5 - t7 + t8 - t9
-    t47 = t32 - t43 + t44 + t45 + t46
-    t48 = I + t13 + t21 + t25 + t27 + t31 - t38 + t39 + t41 + t46
-    out[0, 0, 0] = t36
-    out[0, 0, 1] = t42
-    out[0, 1, 0] = t42
-    out[0, 1, 1] = t47
-    out[1, 0, 0] = t47
-    out[1, 0, 1] = t42
-    out[1, 1, 0] = t42
-    out[1, 1, 1] = t36
-    out[2, 0, 0] = t48
+    t0 = R*m
+    t1 = l*t0
+    t2 = 2.0*t1
+    t3 = -t2
+    t4 = a*t0
+    t5 = 2.0*t4
+    t6 = (R*R)
+    t7 = 4.0*m
+    t8 = t6*t7
+    t9 = 2.0*mH
+    t10 = t6*t9
+    t11 = R*l
+    t12 = t11*t9
+    t13 = t12 + t2
+    t14 = c_alpha*(-t10 + t13 + t5 - t8)
+    t15 = (l*l)
+    t16 = mH*t15
+    t17 = m*t15
+    t18 = I + (a*a)*m
+    t19 = t17 + t18
+    t20 = t10 + t8
+    t21 = -t12 + t14 + t16 + t19 + t20 + t3 - t5
+    t22 = (c_alpha*c_alpha)
+    t23 = a*l
+    t24 = m*t23
+    t25 = -2.0*t24
+    t26 = t25 + t5
+    t27 = -t1 + t4
+    t28 = c_alpha*t27 - t24
+    t29 = t17 + t22*(-2.0*t17 - t26 - t3) + t27 + t28
+    t30 = t19 + t25
+    t31 = t1 + t18 + t28 - t4
+    out[0, 0, 0] = t21
+    out[0, 0, 1] = t29
+    out[0, 1, 0] = t29
+    out[0, 1, 1] = t30
+    out[1, 0, 0] = t30
+    out[1, 0, 1] = t29
+    out[1, 1, 0] = t29
+    out[1, 1, 1] = t21
+    out[2, 0, 0] = t31
     out[2, 0, 1] = 0.0
-    out[2, 1, 0] = 2.0*t1 + t12*t4 - t12*t6 - 2.0*t18 + 2.0*t19 + t2*t4 - t2*t6 + t2 + t22 + t35 + t43 - t44 + t45 + 2.0*t5 - 2.0*t7
-    out[2, 1, 1] = t48
+    out[2, 1, 0] = t13 + t14 - t16 + t22*(-R*a*t7 - 4.0*mH*t11 - t11*t7 + 2.0*t16 + t20 + t23*t7) + t26
+    out[2, 1, 1] = t31
 
 
 # Total ops: 116

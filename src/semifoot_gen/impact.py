@@ -98,7 +98,8 @@ def n_from_blocks(blk):
 def sym2_eigvals(n11, n12, n22):
     """Eigenvalues sigma1 >= sigma2 of a symmetric 2 x 2 matrix, closed form (eq. 29)."""
     mean = 0.5 * (n11 + n22)
-    r = math.hypot(0.5 * (n11 - n22), n12)
+    d = 0.5 * (n11 - n22)
+    r = math.sqrt(d * d + n12 * n12)
     s1 = mean + r
     # det / s1 avoids the cancellation of mean - r when sigma2 << sigma1.
     s2 = (n11 * n22 - n12 * n12) / s1 if s1 > 0.0 else mean - r
@@ -107,7 +108,7 @@ def sym2_eigvals(n11, n12, n22):
 
 @nb.njit(cache=True)
 def _n_alpha(alpha, p, blk):
-    K.impact_blocks(alpha, p, blk)
+    K.impact_blocks(math.cos(alpha), p, blk)
     return n_from_blocks(blk)
 
 
@@ -131,12 +132,14 @@ def _sv_many(alphas, p, out):
 
 @nb.njit(cache=True, parallel=True)
 def _sv_grid(Rs, alphas, p, s1, s2):
+    cos_a = np.cos(alphas)
     for i in nb.prange(Rs.shape[0]):
         q = p.copy()
         q[4] = Rs[i]
         blk = np.empty((3, 2, 2))
         for j in range(alphas.shape[0]):
-            s1[i, j], s2[i, j] = sym2_eigvals(*_n_alpha(alphas[j], q, blk))
+            K.impact_blocks(cos_a[j], q, blk)
+            s1[i, j], s2[i, j] = sym2_eigvals(*n_from_blocks(blk))
 
 
 # ------------------------------------------------------------------ public API
