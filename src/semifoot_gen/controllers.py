@@ -1,0 +1,98 @@
+"""Hip controllers of the walkers: passive (u_H = 0) and UVPDW (eq. 4).
+
+A controller is a small frozen dataclass that validates itself against the
+parameters and packs into the float vector the numba right-hand side reads:
+
+    c = [kind, M g tan(phi), singular_threshold, min_alpha]
+
+(``min_alpha``, the heel-strike arming threshold, is filled in by the
+walker, see walking.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from semifoot_gen.errors import ParameterError
+
+PASSIVE = 0
+UVPDW_KIND = 1
+C_LEN = 4
+
+
+@dataclasses.dataclass(frozen=True)
+class Passive:
+    """No hip torque, u_H = 0: passive dynamic walking down the slope gamma of the parameters."""
+
+    name = "passive"
+
+    def check(self, params) -> None:
+        pass
+
+    def vector(self, params, min_alpha: float) -> np.ndarray:
+        return np.array([PASSIVE, 0.0, 0.0, min_alpha])
+
+    def describe(self) -> str:
+        return "Passive()"
+
+
+@dataclasses.dataclass(frozen=True)
+class UVPDW:
+    """Underactuated virtual passive dynamic walking on level ground (Sec. II-B).
+
+    u_H = M g tan(phi) dX_g/dt / dtheta_H (eq. 4), which makes
+    dE/dt = M g tan(phi) dX_g/dt (eq. 2): the walker behaves as if going down
+    a virtual slope phi [rad], 0 < phi < pi/4.  The law is singular where
+    dtheta_H = dtheta1 - dtheta2 -> 0: when |dtheta_H| < singular_threshold
+    [rad/s] the run stops with status "singular" (never a NaN or inf torque).
+    Needs level ground (gamma = 0).
+    """
+
+    phi: float
+    singular_threshold: float = 1e-3
+
+    name = "uvpdw"
+
+    def __post_init__(self):
+        problems = []
+        for f in ("phi", "singular_threshold"):
+            v = getattr(self, f)
+            try:
+                fv = float(v)
+            except (TypeError, ValueError):
+                problems.append(f"{f}={v!r} is not a number")
+                continue
+            if not math.isfinite(fv):
+                problems.append(f"{f}={v!r} is not finite")
+                continue
+            object.__setattr__(self, f, fv)
+        if not problems:
+            if not 0.0 < self.phi < math.pi / 4:
+                problems.append(f"phi={self.phi} must lie in (0, pi/4) rad")
+            if not self.singular_threshold > 0.0:
+                problems.append(f"singular_threshold={self.singular_threshold} must be > 0 rad/s")
+        if problems:
+            raise ParameterError("invalid UVPDW: " + "; ".join(problems))
+
+    def check(self, params) -> None:
+        if params.gamma != 0.0:
+            raise ParameterError(
+                f"UVPDW walks on level ground: the parameters have gamma={params.gamma} rad; "
+                "use params.replace(gamma=0.0) (the virtual slope is phi)"
+            )
+
+    def vector(self, params, min_alpha: float) -> np.ndarray:
+        return np.array([UVPDW_KIND, params.M * params.g * math.tan(self.phi), self.singular_threshold, min_alpha])
+
+    def describe(self) -> str:
+        return f"UVPDW(phi={self.phi})"
+
+
+def controller_vector(controller, params, min_alpha: float) -> np.ndarray:
+    if not isinstance(controller, (Passive, UVPDW)):
+        raise TypeError(f"controller must be Passive() or UVPDW(phi=...); got {controller!r}")
+    controller.check(params)
+    return controller.vector(params, min_alpha)

@@ -1,0 +1,282 @@
+"""Adaptive DOP853 integration with event location, inside numba, for any model.
+
+Design
+------
+The integrator knows nothing about bipeds.  A model supplies three
+``numba.cfunc`` functions with fixed signatures (``RHS_SIG``, ``EVENT_SIG``,
+``CHECK_SIG``); numba types a cfunc argument as a first-class ``FunctionType``,
+so the integrator is compiled once per signature, not once per model, and its
+machine code is cached on disk (a jitted *dispatcher* passed as an argument
+would force a recompilation in every process):
+
+``rhs(t, y, p, c, dy) -> int``
+    fills dy = f(t, y) for a state y of any length n; p holds the model's
+    parameters, c the controller's.  Returns 0, or a nonzero code that
+    aborts the integration (for example a singular controller).
+``event(t, y, p, c) -> float``
+    the guard; the event is the first crossing from > 0 to <= 0 while armed
+    (c may also carry the guard's settings, e.g. the arming threshold).
+``check(t, y, p, c) -> int``
+    called after every accepted step: 0 = running, event not armed;
+    1 = running, event armed; a negative value ends the run with that
+    status (for example "fell").
+
+:func:`integrate_event` is the only entry point: it takes the three
+functions as arguments, integrates from (t0, y0) until the event, a check failure, an abort
+code from rhs, t_max or a step-size underflow, and optionally records every
+accepted step.  A model's hybrid loop (impact map, leg swap, step counting)
+lives in the model's module and calls it once per phase: the compass walker
+in ``walking.py``, and a kneed walker can call it once per phase with its own
+rhs/event/check (a knee-strike and a heel-strike guard are two events).
+
+Callers in numba must receive the cfuncs as arguments (a jitted function
+that refers to a cfunc as a *global* cannot be cached: "dynamic globals");
+the Python wrappers pass them in.
+
+Method: the 8th-order Dormand-Prince pair with the 5th/3rd-order error
+estimate and step control of Hairer, Norsett & Wanner (as in
+``scipy.integrate.DOP853``), error norm RMS over components with
+scale = atol + rtol * max(|y|, |y_new|).  Event location: once an accepted
+step brackets a sign change of the armed guard, the crossing time s in
+(0, h] is found by the Illinois (modified regula falsi) method, each trial
+state being one fresh DOP853 step of length s from the bracketing step's
+start, so the located state carries the method's full order (no
+interpolant).  Iteration stops when the guard is below ``EVENT_TOL`` or the
+bracket is 4 ulps wide.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numba import types as T
+
+from semifoot_gen import _dop853_tableau as TB
+
+_ARR = T.float64[::1]
+RHS_SIG = T.int64(T.float64, _ARR, _ARR, _ARR, _ARR)
+EVENT_SIG = T.float64(T.float64, _ARR, _ARR, _ARR)
+CHECK_SIG = T.int64(T.float64, _ARR, _ARR, _ARR)
+RhsType = T.FunctionType(RHS_SIG)
+EventType = T.FunctionType(EVENT_SIG)
+CheckType = T.FunctionType(CHECK_SIG)
+
+# Integration outcomes (the model maps them to its own statuses).
+EVENT = 0  # the guard crossed while armed
+T_MAX = 1  # no event before t_max
+UNDERFLOW = 2  # step size fell below 1e-14 * max(1, |t|), or the state is not finite
+ABORT = 3  # rhs returned a nonzero code (stored in the result)
+CHECK = 4  # check returned a negative code (stored in the result)
+
+EVENT_TOL = 1e-14
+
+_A = np.ascontiguousarray(TB.A[: TB.N_STAGES, : TB.N_STAGES])
+_B = np.ascontiguousarray(TB.B)
+_C = np.ascontiguousarray(TB.C[: TB.N_STAGES])
+_E3 = np.ascontiguousarray(TB.E3)
+_E5 = np.ascontiguousarray(TB.E5)
+_NS = TB.N_STAGES
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERR_EXP = -1.0 / 8.0
+
+
+@nb.njit(cache=True, nogil=True)
+def rk_step(rhs, t, y, h, p, c, K, ytmp, ynew):
+    """One DOP853 step of length h from (t, y) with K[0] = f(t, y) given.
+
+    Fills K[1:12], ynew and K[12] = f(t + h, ynew).  Returns the rhs code
+    (0 when every stage evaluated).
+    """
+    n = y.shape[0]
+    for s in range(1, _NS):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += _A[s, j] * K[j, i]
+            ytmp[i] = y[i] + h * acc
+        code = rhs(t + _C[s] * h, ytmp, p, c, K[s])
+        if code != 0:
+            return code
+    for i in range(n):
+        acc = 0.0
+        for j in range(_NS):
+            acc += _B[j] * K[j, i]
+        ynew[i] = y[i] + h * acc
+    return rhs(t + h, ynew, p, c, K[_NS])
+
+
+@nb.njit(cache=True, nogil=True)
+def error_norm(y, ynew, h, K, rtol, atol):
+    """Scaled RMS error of the DOP853 step (Hairer's combined 5th/3rd-order estimate)."""
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(_NS + 1):
+            a5 += _E5[j] * K[j, i]
+            a3 += _E3[j] * K[j, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@nb.njit(cache=True, nogil=True)
+def initial_step(y, f0, rtol, atol):
+    """Hairer's first-guess step size from |y| and |f(y)| (no extra rhs call)."""
+    n = y.shape[0]
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        sc = atol + rtol * abs(y[i])
+        d0 += (y[i] / sc) ** 2
+        d1 += (f0[i] / sc) ** 2
+    d0 = math.sqrt(d0 / n)
+    d1 = math.sqrt(d1 / n)
+    if d0 < 1e-5 or d1 < 1e-5:
+        return 1e-6
+    return 0.01 * d0 / d1
+
+
+@nb.njit(cache=True, nogil=True)
+def _grow(ts, ys, n):
+    ts2 = np.empty(2 * ts.shape[0])
+    ys2 = np.empty((2 * ts.shape[0], ys.shape[1]))
+    ts2[:n] = ts[:n]
+    ys2[:n] = ys[:n]
+    return ts2, ys2
+
+
+@nb.njit(cache=True, nogil=True)
+def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, record):
+    """Integrate y' = rhs until the armed guard crosses zero downwards.
+
+    Returns (outcome, code, t_end, y_end, ts, ys, n_rec, n_steps):
+    outcome one of EVENT, T_MAX, UNDERFLOW, ABORT, CHECK; code the rhs or
+    check code for ABORT and CHECK; (t_end, y_end) the event state (or the
+    last state reached); ts[:n_rec], ys[:n_rec] the accepted steps including
+    both ends when ``record`` (else only the end); n_steps the accepted steps.
+    """
+    n = y0.shape[0]
+    K = np.empty((_NS + 1, n))
+    Ktry = np.empty((_NS + 1, n))
+    ytmp = np.empty(n)
+    ynew = np.empty(n)
+    ytry = np.empty(n)
+    y = y0.copy()
+    t = t0
+    cap = 256 if record else 2
+    ts = np.empty(cap)
+    ys = np.empty((cap, n))
+    ts[0] = t
+    ys[0] = y
+    nrec = 1
+    code = rhs(t, y, p, c, K[0])
+    if code != 0:
+        return ABORT, code, t, y, ts, ys, nrec, 0
+    h = min(initial_step(y, K[0], rtol, atol), h_max)
+    g_old = event(t, y, p, c)
+    nsteps = 0
+    while True:
+        if t >= t_max:
+            return T_MAX, 0, t, y, ts, ys, nrec, nsteps
+        h = min(h, t_max - t, h_max)
+        if h < 1e-14 * max(1.0, abs(t)):
+            return UNDERFLOW, 0, t, y, ts, ys, nrec, nsteps
+        code = rk_step(rhs, t, y, h, p, c, K, ytmp, ynew)
+        if code != 0:
+            # A stage hit a singular point: retry smaller, give up when tiny.
+            if h > 1e-10 * max(1.0, abs(t)):
+                h *= 0.25
+                continue
+            return ABORT, code, t, y, ts, ys, nrec, nsteps
+        err = error_norm(y, ynew, h, K, rtol, atol)
+        if not math.isfinite(err):
+            h *= 0.25
+            continue
+        if err > 1.0:
+            h *= max(MIN_FACTOR, SAFETY * err**ERR_EXP)
+            continue
+        # accepted
+        nsteps += 1
+        t_new = t + h
+        st = check(t_new, ynew, p, c)
+        g_new = event(t_new, ynew, p, c)
+        if st == 1 and g_old > 0.0 and g_new <= 0.0:
+            # Illinois on s in (0, h]: trial states are fresh steps from (t, y).
+            a, fa = 0.0, g_old
+            b, fb = h, g_new
+            side = 0
+            s = h
+            for _ in range(60):
+                s = b - fb * (b - a) / (fb - fa)
+                if not (a < s < b):
+                    s = 0.5 * (a + b)
+                for i in range(n):
+                    Ktry[0, i] = K[0, i]
+                code = rk_step(rhs, t, y, s, p, c, Ktry, ytmp, ytry)
+                if code != 0:
+                    return ABORT, code, t, y, ts, ys, nrec, nsteps
+                fs = event(t + s, ytry, p, c)
+                if fs > 0.0:
+                    a, fa = s, fs
+                    if side == -1:
+                        fb *= 0.5
+                    side = -1
+                else:
+                    b, fb = s, fs
+                    if side == 1:
+                        fa *= 0.5
+                    side = 1
+                if abs(fs) < EVENT_TOL or (b - a) <= 4.0 * 2.2e-16 * max(1.0, abs(t + b)):
+                    break
+            if fs > 0.0 and abs(fs) >= EVENT_TOL:
+                # bracket collapsed first: take the state on the far side of the guard
+                for i in range(n):
+                    Ktry[0, i] = K[0, i]
+                rk_step(rhs, t, y, b, p, c, Ktry, ytmp, ytry)
+                s = b
+            t_ev = t + s
+            if record:
+                if nrec == ts.shape[0]:
+                    ts, ys = _grow(ts, ys, nrec)
+                ts[nrec] = t_ev
+                ys[nrec] = ytry
+                nrec += 1
+            else:
+                ts[1] = t_ev
+                ys[1] = ytry
+                nrec = 2
+            return EVENT, 0, t_ev, ytry.copy(), ts, ys, nrec, nsteps
+        t = t_new
+        for i in range(n):
+            y[i] = ynew[i]
+            K[0, i] = K[_NS, i]
+        g_old = g_new
+        if record:
+            if nrec == ts.shape[0]:
+                ts, ys = _grow(ts, ys, nrec)
+            ts[nrec] = t
+            ys[nrec] = y
+            nrec += 1
+        else:
+            ts[1] = t
+            ys[1] = y
+            nrec = 2
+        if st < 0:
+            return CHECK, st, t, y.copy(), ts, ys, nrec, nsteps
+        ok = True
+        for i in range(n):
+            if not math.isfinite(y[i]):
+                ok = False
+        if not ok:
+            return UNDERFLOW, 0, t, y.copy(), ts, ys, nrec, nsteps
+        h *= min(MAX_FACTOR, SAFETY * err**ERR_EXP) if err > 0.0 else MAX_FACTOR
