@@ -413,45 +413,51 @@ def check_N_psd(params=None, R=None, alpha=None) -> dict:
 
 # ------------------------------------------------------------------ walking (issue 3)
 def _walking():
-    """The issue-3 API, or None when it is not in this install."""
+    """The issue-3 API (find_gait, simulate, UVPDW) as a namespace, or None when it is not in this install."""
+    from types import SimpleNamespace
+
     try:
-        from semifoot_gen import UVPDW, find_gait, simulate  # noqa: F401
+        from semifoot_gen.controllers import UVPDW, Passive
+        from semifoot_gen.gait import find_gait
+        from semifoot_gen.walking import simulate
     except ImportError:
         return None
-    import semifoot_gen
-
-    return semifoot_gen
+    return SimpleNamespace(UVPDW=UVPDW, Passive=Passive, find_gait=find_gait, simulate=simulate)
 
 
 def _unavailable(id, statement, check, what):
     return claim(id, statement, "unavailable", check, {"summary": f"needs {what}, which this install does not provide"}, {})
 
 
+def find_gait_robust(params, phi, guesses=(), impact_params=None):
+    """find_gait from each guess in turn (Gait or state), then from the default guesses; a Gait or None."""
+    W = _walking()
+    ctrl = W.UVPDW(phi=phi)
+    kw = {} if impact_params is None else {"impact_params": impact_params}
+    for gs in [g for g in guesses if g is not None] + [None]:
+        try:
+            g = W.find_gait(params, ctrl, guess=gs, **kw)
+        except Exception:  # noqa: BLE001  (a failed search is a data point: no gait here)
+            continue
+        if g.converged:
+            return g
+    return None
+
+
 def gait_family(params, phi, R_values, progress=False):
     """UVPDW gaits at virtual slope phi over R_values, continued from one R to the next.
 
-    Returns a list (same order as R_values) of Gait or None.
+    Returns a list (same order as R_values) of Gait or None (no gait found from the
+    previous gait nor from the default guesses).
     """
     from tqdm import tqdm
 
-    W = _walking()
-    ctrl = W.UVPDW(phi=phi)
-    out, guess = [], None
+    out, prev = [], None
     for r in tqdm(list(R_values), desc=f"gaits phi={phi}", leave=False, disable=None if progress else True):
-        p = params.replace(R=float(r))
-        g = None
-        for gs in ((guess, None) if guess is not None else (None,)):
-            try:
-                g = W.find_gait(p, ctrl, guess=gs)
-            except Exception:  # noqa: BLE001  (a failed search is a data point: no gait here)
-                g = None
-            if g is not None and g.converged:
-                break
-        if g is not None and g.converged:
-            guess = np.asarray(g.state)
-            out.append(g)
-        else:
-            out.append(None)
+        g = find_gait_robust(params.replace(R=float(r)), phi, [prev])
+        out.append(g)
+        if g is not None:
+            prev = g
     return out
 
 
@@ -481,12 +487,14 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
         dx_R = p.R * ((th1_1 - math.sin(th1_1)) - (th1_0 - math.sin(th1_0)))
         tr = W.simulate(p, W.UVPDW(phi=phi), np.asarray(g.state), steps=1)
         t, th, dth = _traj_arrays(tr)
+        keep = np.asarray(tr.step) == 0
+        t, th, dth = t[keep], th[keep], dth[keep]
         rterm = p.R * dth[:, 0] * (1 - np.cos(th[:, 0]))
         from semifoot_gen.dynamics import com_x_dot
 
         xd = com_x_dot(p, th, dth)
-        dx_total = float(np.trapz(xd, t))
-        dx_R_num = float(np.trapz(rterm, t))
+        dx_total = float(_trapezoid(xd, t))
+        dx_R_num = float(_trapezoid(rterm, t))
         rows.append({"R": float(r), "gait": True, "alpha": th1_1, "theta1_plus": th1_0,
                      "stance_CoM_advance": dx_total, "R_term_advance": dx_R, "R_term_advance_numeric": dx_R_num,
                      "share": dx_R / dx_total, "peak_R_term_over_peak_dXg": float(np.abs(rterm).max() / np.abs(xd).max())})
@@ -495,17 +503,26 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
         return claim(sid, statement, "unavailable", "R-term along gaits", {"summary": "no UVPDW gait found on the R grid", "rows": rows},
                      {"params": params_record(params), "phi": phi, "R": R_values})
     share = max(abs(x["share"]) for x in have)
-    verdict = "holds" if share <= threshold else "fails"
+    small = [x for x in have if abs(x["share"]) <= threshold]
+    big = [x for x in have if abs(x["share"]) > threshold]
+    verdict = "holds" if not big else ("qualified" if small else "fails")
     return claim(
         sid, statement, verdict,
         f"along the UVPDW gait (phi = {phi} rad) at each R: the CoM advance during stance owed to the R-term, "
         f"R [(theta1 - sin theta1)] over the stance phase (and numerically integrated), over the whole stance advance; "
         f"'small' means a share <= {threshold:g}",
         {"max_share": share, "threshold": threshold, "rows": rows,
-         "summary": f"the R-term carries at most {100 * share:.2f} % of the stance CoM advance over {len(have)} gaits "
-                    f"(R = {have[0]['R']:.2f} to {have[-1]['R']:.2f} m)"},
+         "summary": f"the R-term carries {100 * min(abs(x['share']) for x in have):.2f} % to {100 * share:.2f} % of the stance CoM "
+                    f"advance over {len(have)} gaits (R = {have[0]['R']:.2f} to {have[-1]['R']:.2f} m)"
+                    + ("" if not big else f"; above {100 * threshold:g} % for R >= {min(x['R'] for x in big):.2f} m "
+                       f"(alpha >= {min(x['alpha'] for x in big):.3f} rad), where theta1 is no longer small")},
         {"params": params_record(params), "phi": phi, "R": R_values},
     )
+
+
+def _trapezoid(y, x):
+    y, x = np.asarray(y, float), np.asarray(x, float)
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
 
 
 def _traj_arrays(tr):
@@ -518,15 +535,63 @@ def _traj_arrays(tr):
     raise TypeError(f"cannot read t, theta, dtheta from {type(tr).__name__}")
 
 
-def check_speed_rises_with_R(params=None, phi=0.015, R_values=None) -> dict:
+def speed_split(params, phi, R_ref, R_values, progress=False):
+    """Heel-strike vs stance share of the UVPDW speed gain from R_ref to each R.
+
+    Four gaits per R, built with simulate/find_gait's ``impact_params`` (stance
+    dynamics with one foot radius, heel-strike map with another):
+    v(R_ref, R_ref), v(R, R) (the real walker), v(R stance, R_ref impact)
+    ("stance only") and v(R_ref stance, R impact) ("heel-strike only").  The
+    gain v(R, R) - v(R_ref, R_ref) splits exactly into a heel-strike part and
+    a stance part by averaging the two orders of switching the effects on
+    (a two-player Shapley split):
+        heel   = [(v_hs_only - v_ref) + (v_full - v_stance_only)] / 2
+        stance = [(v_stance_only - v_ref) + (v_full - v_hs_only)] / 2.
+    """
+    from tqdm import tqdm
+
+    pref = params.replace(R=float(R_ref))
+    ref = find_gait_robust(pref, phi)
+    if ref is None:
+        return None
+    rows, pf, ps, ph = [], ref, ref, ref
+    for r in tqdm(list(R_values), desc="speed split", leave=False, disable=None if progress else True):
+        pr = params.replace(R=float(r))
+        full = find_gait_robust(pr, phi, [pf, ref])
+        st = find_gait_robust(pr, phi, [ps, full, ref], impact_params=pref)
+        hs = find_gait_robust(pref, phi, [ph, ref, full], impact_params=pr)
+        row = {"R": float(r)}
+        for name, g in (("full", full), ("stance_only", st), ("heel_strike_only", hs)):
+            row[f"speed_{name}"] = None if g is None else float(g.speed)
+        if None not in (full, st, hs):
+            pf, ps, ph = full, st, hs
+            v0, vf, vs, vh = ref.speed, full.speed, st.speed, hs.speed
+            gain = vf - v0
+            heel = 0.5 * ((vh - v0) + (vf - vs))
+            stance = 0.5 * ((vs - v0) + (vf - vh))
+            row.update(gain=gain, heel_strike_part=heel, stance_part=stance,
+                       heel_strike_share=heel / gain if gain != 0 else None,
+                       heel_strike_first_order=(vh - v0) / gain if gain != 0 else None,
+                       stance_first_order=(vs - v0) / gain if gain != 0 else None)
+        rows.append(row)
+    return {"R_ref": float(R_ref), "speed_ref": float(ref.speed), "rows": rows}
+
+
+def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=0.9) -> dict:
+    """Speed over R along UVPDW gaits, and the heel-strike share of the gain (speed_split).
+
+    Verdict: fails if the speed does not rise with R or the heel-strike share is <= 1/2
+    somewhere; holds if it rises and the heel-strike share is >= holds_share at every R;
+    qualified in between (the speed gain comes mostly, not only, from the heel-strike).
+    """
     sid = "speed_rises_with_R"
     statement = ("\"increasing walking speed is achieved not by the rolling effect during stance phase but by the effect of reducing "
-                 "mechanical energy dissipation by heel-strike\" (Abstract; Sec. II-B after eq. 6)")
+                 "mechanical energy dissipation by heelstrike\" (Abstract; Sec. II-B after eq. 6)")
     W = _walking()
     if W is None:
         return _unavailable(sid, statement, "speed over R", "issue 3's find_gait")
     params = params or CompassParams()
-    R_values = np.linspace(0.0, 0.9, 10) if R_values is None else np.asarray(R_values, float)
+    R_values = np.round(np.arange(0.0, 0.701, 0.05), 10) if R_values is None else np.asarray(R_values, float)
     gaits = gait_family(params, phi, R_values)
     rows = []
     for r, g in zip(R_values, gaits):
@@ -534,68 +599,90 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None) -> dict:
             rows.append({"R": float(r), "gait": False})
             continue
         p = params.replace(R=float(r))
-        st = np.asarray(g.state)
-        # fraction of the pre-impact kinetic energy lost at heel-strike (pre-impact state of the steady gait)
-        pre_th = np.array([g.alpha, -g.alpha])
-        pre_dth = _pre_impact_rates(W, p, phi, st)
-        frac = None
-        if pre_dth is not None:
-            N = impact_matrix(p, float(g.alpha))
+        row = {"R": float(r), "gait": True, "stable": _stable(g), "speed": float(g.speed), "period": float(g.period),
+               "step_length": float(g.step_length), "alpha": float(g.alpha), "energy_loss": float(g.energy_loss)}
+        try:  # fraction of the pre-impact kinetic energy that the heel-strike removes
+            tr = W.simulate(p, W.UVPDW(phi=phi), np.asarray(g.state), steps=1)
+            w = np.asarray(tr.impacts.dtheta_minus[0], float)
+            th = np.asarray(tr.impacts.theta_minus[0], float)
             from semifoot_gen.dynamics import mass_matrix
 
-            frac = float(0.5 * pre_dth @ N @ pre_dth / (0.5 * pre_dth @ mass_matrix(p, pre_th) @ pre_dth))
-        rows.append({"R": float(r), "gait": True, "stable": _stable(g), "speed": float(g.speed), "period": float(g.period),
-                     "step_length": float(g.step_length), "alpha": float(g.alpha), "energy_loss": float(g.energy_loss),
-                     "loss_fraction_of_pre_impact_KE": frac})
+            row["loss_fraction_of_pre_impact_KE"] = float(w @ impact_matrix(p, float(g.alpha)) @ w / (w @ mass_matrix(p, th) @ w))
+        except Exception as exc:  # noqa: BLE001
+            row["loss_fraction_of_pre_impact_KE"] = f"{type(exc).__name__}: {exc}"
+        rows.append(row)
     have = [x for x in rows if x["gait"]]
     if len(have) < 2:
         return claim(sid, statement, "unavailable", "speed over R", {"summary": "fewer than two gaits on the R grid", "rows": rows},
                      {"params": params_record(params), "phi": phi, "R": R_values})
     v = np.array([x["speed"] for x in have])
     rising = bool(np.all(np.diff(v) > 0))
-    ev = {"rows": rows, "speed_monotone_increasing": rising, "speed_range": [float(v.min()), float(v.max())]}
-    split = _speed_split(W, params, phi, [x["R"] for x in have])
-    if split is not None:
-        ev["heel_strike_vs_stance"] = split
-    verdict = "qualified" if rising else "fails"
-    if split is not None and split.get("verdict"):
-        verdict = split["verdict"] if rising else "fails"
-    ev["summary"] = (f"UVPDW speed at phi = {phi} rad goes from {v[0]:.4g} m/s (R = {have[0]['R']:.2f} m) to {v[-1]:.4g} m/s "
-                     f"(R = {have[-1]['R']:.2f} m), {'monotonically' if rising else 'not monotonically'}"
-                     + ("" if split is None else "; " + split.get("summary", "")))
+    ev = {"rows": rows, "speed_monotone_increasing": rising, "speed_range": [float(v.min()), float(v.max())],
+          "holds_share": holds_share}
+    split = speed_split(params, phi, have[0]["R"], [x["R"] for x in have[1:]])
+    ev["split"] = split
+    shares = [] if split is None else [x["heel_strike_share"] for x in split["rows"] if x.get("heel_strike_share") is not None]
+    if not rising or not shares or min(shares) <= 0.5:
+        verdict = "fails"
+    elif min(shares) >= holds_share:
+        verdict = "holds"
+    else:
+        verdict = "qualified"
+    last = None if split is None else next((x for x in reversed(split["rows"]) if x.get("heel_strike_share") is not None), None)
+    ev["summary"] = (f"UVPDW speed at phi = {phi} rad rises {'monotonically' if rising else 'NOT monotonically'} from {v[0]:.4g} m/s "
+                     f"(R = {have[0]['R']:.2f} m) to {v[-1]:.4g} m/s (R = {have[-1]['R']:.2f} m)")
+    if last is not None:
+        ev["summary"] += (f"; of the gain from R = {split['R_ref']:.2f} to {last['R']:.2f} m ({last['gain']:.3g} m/s) the heel-strike "
+                          f"accounts for {100 * last['heel_strike_share']:.0f} % and the stance phase for "
+                          f"{100 * (1 - last['heel_strike_share']):.0f} % (heel-strike share over R: {min(shares):.2f} to {max(shares):.2f})")
     return claim(
         sid, statement, verdict,
-        f"UVPDW gaits at phi = {phi} rad over R: speed, period, step length, |dE_hs| per step and the fraction of pre-impact "
-        "kinetic energy lost at heel-strike; the heel-strike/stance split of the speed gain when the walking code provides it",
+        f"UVPDW gaits at phi = {phi} rad over R (continuation): speed, period, step length, |dE_hs| per step, the fraction "
+        "of the pre-impact kinetic energy lost; then the speed gain from the smallest R with a gait split into heel-strike "
+        "and stance parts with counterfactual walkers whose heel-strike map uses another foot radius than their stance "
+        f"(claims.speed_split); holds if the heel-strike share is >= {holds_share} everywhere, qualified if > 1/2",
         ev, {"params": params_record(params), "phi": phi, "R": R_values},
     )
 
 
-def _pre_impact_rates(W, p, phi, state):
-    try:
-        tr = W.simulate(p, W.UVPDW(phi=phi), np.asarray(state), steps=1)
-        _, _, dth = _traj_arrays(tr)
-        return np.asarray(dth[-1], float)
-    except Exception:  # noqa: BLE001
-        return None
+def smallest_stable_R(params, phi, R_values, refine_step=0.005):
+    """Coarse continuation over R_values, then downward in refine_step from the smallest stable R."""
+    gaits = gait_family(params, phi, R_values)
+    stable = [_stable(g) for g in gaits]
+    coarse = next((i for i, s in enumerate(stable) if s), None)
+    out = {"phi": float(phi), "coarse": [{"R": float(r), "gait": g is not None, "stable": s,
+                                          "max_abs_multiplier": None if g is None else float(np.max(np.abs(g.multipliers)))}
+                                         for r, g, s in zip(R_values, gaits, stable)]}
+    if coarse is None:
+        out["smallest_R_stable"] = None
+        return out
+    r, g = float(R_values[coarse]), gaits[coarse]
+    lo = float(R_values[coarse - 1]) if coarse > 0 else 0.0
+    while r - refine_step >= lo - 1e-12:
+        g2 = find_gait_robust(params.replace(R=round(max(r - refine_step, 0.0), 9)), phi, [g])
+        if not _stable(g2):
+            break
+        r, g = round(max(r - refine_step, 0.0), 9), g2
+    out["smallest_R_stable"] = r
+    out["resolution"] = refine_step
+    out["gait_at_smallest_R"] = {"state": np.asarray(g.state, float), "alpha": float(g.alpha), "speed": float(g.speed),
+                                 "period": float(g.period), "multipliers": np.asarray(g.multipliers), "residual": float(g.residual)}
+    out["_gait"] = g
+    return out
 
 
-def _speed_split(W, params, phi, R_values):
-    """Heel-strike vs stance share of the speed gain, from issue 3's comparison if it exists."""
-    try:
-        from semifoot_gen import gait as gait_mod
-    except ImportError:
-        return None
-    fn = getattr(gait_mod, "speed_split", None) or getattr(gait_mod, "speed_gain_split", None)
-    if fn is None:
-        return None
-    try:
-        return dict(fn(params, phi=phi, R=np.asarray(R_values)))
-    except Exception as exc:  # noqa: BLE001
-        return {"error": f"{type(exc).__name__}: {exc}"}
+def _perturbed_run(params, phi, gait, steps=60, delta=(0.002, -0.002, 0.01, -0.01)):
+    """Simulate from the gait's state plus delta: does the walker return to the gait?"""
+    W = _walking()
+    tr = W.simulate(params, W.UVPDW(phi=phi), np.asarray(gait.state) + np.asarray(delta), steps=steps, check=False)
+    al = np.asarray(tr.impacts.theta_minus)
+    a_last = float(0.5 * (al[-1, 0] - al[-1, 1])) if al.size else float("nan")
+    return {"perturbation": list(delta), "steps": steps, "status": tr.status, "steps_walked": int(tr.steps),
+            "alpha_last_impact": a_last, "alpha_gait": float(gait.alpha), "deviation": abs(a_last - float(gait.alpha))}
 
 
 def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_values=None) -> dict:
+    """Verdict: holds if no phi has a stable gait at R = 0 and some phi has one at R > 0."""
     sid = "uvpdw_needs_R"
     statement = ("\"VPDW on level ground is impossible by hip-joint actuation only, whereas in the case with semicircular feet it "
                  "becomes possible because the rolling effect dramatically increases the stable domain\" (Sec. II-B, eq. 4)")
@@ -603,30 +690,41 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
     if W is None:
         return _unavailable(sid, statement, "stable UVPDW gaits over R", "issue 3's find_gait")
     params = params or CompassParams()
-    R_values = np.linspace(0.0, 0.5, 11) if R_values is None else np.asarray(R_values, float)
+    R_values = np.round(np.arange(0.0, 0.501, 0.05), 10) if R_values is None else np.asarray(R_values, float)
     rows = []
     for phi in phis:
-        gaits = gait_family(params, phi, R_values)
-        stable = [_stable(g) for g in gaits]
-        exists = [g is not None for g in gaits]
-        smallest = next((float(r) for r, s in zip(R_values, stable) if s), None)
-        rows.append({"phi": float(phi), "smallest_R_stable": smallest, "stable_at_R0": bool(stable[0]) if R_values[0] == 0 else None,
-                     "gait_exists_at_R0": bool(exists[0]) if R_values[0] == 0 else None,
-                     "max_abs_multiplier": [None if g is None else float(np.max(np.abs(g.multipliers))) for g in gaits]})
-    at0 = [r["stable_at_R0"] for r in rows if r["stable_at_R0"] is not None]
-    some_stable = any(r["smallest_R_stable"] is not None for r in rows)
-    if any(at0):
-        verdict = "fails"
-    elif some_stable:
-        verdict = "holds"
-    else:
-        verdict = "fails"
-    summ = ", ".join(f"phi={r['phi']}: {'none' if r['smallest_R_stable'] is None else r['smallest_R_stable']}" for r in rows)
+        row = smallest_stable_R(params, phi, R_values)
+        if R_values[0] == 0.0:
+            g0 = W.find_gait(params.replace(R=0.0), W.UVPDW(phi=phi))
+            row["R0_search"] = {"converged": bool(g0.converged), "status": g0.status,
+                                "stable": _stable(g0), "reason": g0.reason}
+        rows.append(row)
+    for r in rows:
+        r["stable_at_R0"] = bool(r.get("R0_search", {}).get("stable") or (R_values[0] == 0.0 and r["coarse"][0]["stable"])
+                                 or r["smallest_R_stable"] == 0.0)
+        if r["stable_at_R0"] and r.get("gait_at_smallest_R") and r["smallest_R_stable"] == 0.0:
+            r["R0_perturbed_run"] = _perturbed_run(params.replace(R=0.0), r["phi"], r.pop("_gait"))
+        r.pop("_gait", None)
+    at0 = [r["stable_at_R0"] for r in rows]
+    some = [r["smallest_R_stable"] for r in rows if r["smallest_R_stable"] is not None]
+    verdict = "fails" if any(at0) or not some else "holds"
+    cex = next((r for r in rows if r["stable_at_R0"]), None)
+    summ = ", ".join(f"phi = {r['phi']}: {'none' if r['smallest_R_stable'] is None else format(r['smallest_R_stable'], '.3f') + ' m'}"
+                     for r in rows)
     return claim(
         sid, statement, verdict,
-        "for each virtual slope phi: period-1 UVPDW gaits over the R grid (continuation in R); stable means every Floquet "
-        "multiplier inside the unit circle; the smallest R with a stable gait, and whether R = 0 has one",
-        {"rows": rows, "summary": f"smallest R [m] with a stable gait: {summ}; stable gait at R = 0: {any(at0)}"},
+        "for each virtual slope phi: period-1 UVPDW gaits over the R grid (continuation in R, then downward in 5 mm steps "
+        "from the smallest stable R); stable = every Floquet multiplier inside the unit circle; at R = 0 also a search from "
+        "the default guesses (a search that finds nothing is evidence, not proof, that no gait exists)",
+        {"rows": rows, "stable_gait_at_R0": any(at0),
+         "summary": f"smallest R with a stable gait: {summ}"
+         + ("" if cex is None else
+            f"; counterexample: a stable UVPDW gait with point feet (R = 0) at phi = {cex['phi']} rad, alpha = "
+            f"{cex['gait_at_smallest_R']['alpha']:.4f} rad, speed {cex['gait_at_smallest_R']['speed']:.4f} m/s, max |multiplier| "
+            f"{np.max(np.abs(cex['gait_at_smallest_R']['multipliers'])):.3f}"
+            + (f"; a run from a perturbed state walks {cex['R0_perturbed_run']['steps_walked']} steps back to it "
+               f"(|alpha - alpha*| = {cex['R0_perturbed_run']['deviation']:.1e} rad)" if "R0_perturbed_run" in cex else "")
+            + "; the larger phi, the larger the smallest stable R")},
         {"params": params_record(params), "phi": list(phis), "R": R_values},
     )
 
@@ -661,8 +759,8 @@ def quick_inputs() -> dict:
         "closed_forms_match_printed": dict(family=parameter_family(2), alpha=al),
         "N_positive_semidefinite": dict(R=R, alpha=al),
         "rterm_of_dXg_small": dict(params=p, R_values=np.array([0.2, 0.4])),
-        "speed_rises_with_R": dict(params=p, R_values=np.array([0.2, 0.3, 0.4])),
-        "uvpdw_needs_R": dict(params=p, phis=(0.015,), R_values=np.array([0.0, 0.1, 0.2, 0.3])),
+        "speed_rises_with_R": dict(params=p, R_values=np.array([0.2, 0.3])),
+        "uvpdw_needs_R": dict(params=p, phis=(0.015,), R_values=np.array([0.0, 0.1, 0.2])),
     }
 
 
