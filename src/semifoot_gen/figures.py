@@ -118,9 +118,9 @@ def gait_family_data(params=None, phi=0.015, R=None, progress=False) -> dict:
 
 def gait_trajectory_data(params, phi, state, steps=4) -> dict:
     """``steps`` steps of UVPDW from ``state`` (post-impact), with world-frame stick points per sample."""
-    from semifoot_gen import UVPDW, simulate
+    from semifoot_gen.controllers import UVPDW
     from semifoot_gen.dynamics import points
-    from semifoot_gen.walking import frame_offsets
+    from semifoot_gen.walking import frame_offsets, simulate
 
     tr = simulate(params, UVPDW(phi=phi), np.asarray(state, float), steps=steps)
     P = points(params, tr.theta)  # (N, 5, 2) in each stance frame
@@ -131,7 +131,7 @@ def gait_trajectory_data(params, phi, state, steps=4) -> dict:
             "impact_t": tr.impacts.t, "impact_energy_change": tr.impacts.energy_change}
 
 
-def plot_stick(traj, stem, params=None, every=0.08) -> list[Path]:
+def plot_stick(traj, stem, params=None, every=0.2) -> list[Path]:
     """Stick diagram: legs every ``every`` seconds, foot circles at the samples drawn, CoM-free for clarity."""
     plt = _plt()
     t, P = traj["t"], traj["points"]

@@ -1,0 +1,107 @@
+"""``semifoot paper --out DIR`` (and ``make run``): the paper reproduced and audited into one folder.
+
+    DIR/README.md            index: what each file is, the claims and their verdicts
+    DIR/claims.md, .json     the claims report (semifoot_gen.claims)
+    DIR/figures/*.png, .pdf  Fig. 6 (a), (b), sigma1 cuts, compass UVPDW gait figures, Figs. 3 and 4
+    DIR/data/*.npz           the arrays behind the figures, with parameters and toolchain inside
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from semifoot_gen import claims, figures, outputs
+from semifoot_gen.params import CompassParams
+
+
+def reproduce(out, quick=False, progress=True) -> Path:
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    (out / "data").mkdir(parents=True, exist_ok=True)
+    params = CompassParams()
+    tc = outputs.toolchain()
+    made: list[tuple[str, str]] = []
+    t0 = time.perf_counter()
+
+    # Fig. 6
+    if quick:
+        R, al = np.linspace(0, 1, 21), np.linspace(0, 0.6, 13)
+    else:
+        R, al = np.linspace(0, 1, 201), np.linspace(0, 0.6, 121)
+    d6 = figures.fig6_data(params, R, al)
+    outputs.save_npz(out / "data" / "fig6_singular_values.npz", d6,
+                     {"params": outputs.params_record(params), "toolchain": tc, "kind": "fig6",
+                      "note": "sigma1, sigma2 [kg m^2] of N (eq. 20); rows R [m], columns alpha [rad]"})
+    made.append(("data/fig6_singular_values.npz", "sigma1, sigma2 over R x alpha (Fig. 6), minimising R per alpha"))
+    for f in figures.plot_fig6(d6, out / "figures", params):
+        made.append((str(f.relative_to(out)), _describe(f.name)))
+
+    # compass UVPDW gait
+    walking = claims._walking() is not None
+    if walking:
+        Rg = np.linspace(0.1, 0.5, 3) if quick else np.round(np.arange(0.0, 0.801, 0.02), 10)
+        fam = figures.gait_family_data(params, 0.015, Rg, progress=progress)
+        outputs.save_npz(out / "data" / "uvpdw_gaits_vs_R.npz", fam,
+                         {"params": outputs.params_record(params), "toolchain": tc, "kind": "uvpdw_gait_family", "phi": 0.015})
+        made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
+        for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
+            made.append((str(f.relative_to(out)), _describe(f.name)))
+        k = figures._pick_gait(fam)
+        if k is not None:
+            pk = params.replace(R=float(fam["R"][k]))
+            traj = figures.gait_trajectory_data(pk, 0.015, fam["state"][k])
+            outputs.save_npz(out / "data" / "uvpdw_trajectory.npz", traj,
+                             {"params": outputs.params_record(pk), "toolchain": tc, "kind": "uvpdw_trajectory", "phi": 0.015})
+            made.append(("data/uvpdw_trajectory.npz", f"four steps of the UVPDW gait at R = {pk.R:g} m"))
+            for f in figures.plot_stick(traj, out / "figures" / "gait_stick") + figures.plot_phase(traj, out / "figures" / "gait_phase"):
+                made.append((str(f.relative_to(out)), _describe(f.name)))
+    for f in figures.kneed_figures(out / "figures", quick=quick):
+        made.append((str(Path(f).resolve().relative_to(out.resolve())), _describe(Path(f).name)))
+
+    # claims
+    report = claims.run_all(quick=quick, progress=progress)
+    claims.write_report(report, out)
+    made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
+
+    index = out / "README.md"
+    index.write_text(_index(report, made, tc, quick, walking))
+    if progress:
+        print(f"paper: {len(made)} files in {time.perf_counter() - t0:.1f} s; {claims.summary_line(report)}")
+    return index
+
+
+_DESCR = {
+    "fig6a": "Fig. 6 (a): sigma1 of N over R and alpha, contours, minimiser over R (dashed)",
+    "fig6b": "Fig. 6 (b): sigma2 of N over R and alpha, contours",
+    "fig6a_cuts": "sigma1 against R at fixed alpha near R = l: the interior minimum",
+    "gait_vs_R": "compass UVPDW: walking speed, step period, |dE_hs| per step, max |multiplier| against R",
+    "gait_stick": "compass UVPDW: stick diagram",
+    "gait_phase": "compass UVPDW: phase portrait",
+    "fig3": "Fig. 3: kneed UVPDW stick diagram (phi = 0.015 rad, R = 0.4 m)",
+    "fig4": "Fig. 4: foot clearance for nine values of m3",
+}
+
+
+def _describe(name):
+    return _DESCR.get(Path(name).stem, "")
+
+
+def _index(report, made, tc, quick, walking) -> str:
+    lines = ["# semifoot paper: output", "",
+             "Asano & Luo, *The Effect of Semicircular Feet on Energy Dissipation by Heel-strike in Dynamic Biped Locomotion*, "
+             "reproduced by semifoot_gen " + tc["semifoot_gen"] + (" (quick run: coarse grids)" if quick else "") + ".",
+             "Parameters: Table I (m_H = 10 kg, m = 5 kg, l = 1 m, a = b = 0.5 m, g = 9.81 m/s^2) unless a file says otherwise; "
+             "every .npz records its parameters and the toolchain in its `provenance` member "
+             "(`json.loads(str(np.load(f)['provenance']))`).", "",
+             "## Claims", "", f"{claims.summary_line(report)}; details in [claims.md](claims.md).", "",
+             "| claim | verdict | summary |", "|---|---|---|"]
+    for c in report["claims"]:
+        lines.append(f"| {c['id']} | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
+    lines += ["", "## Files", "", "| file | what |", "|---|---|"]
+    lines += [f"| [{f}]({f}) | {d} |" for f, d in made]
+    if not walking:
+        lines += ["", "The walking code (issue 3) is not in this install: gait figures and walking claims are missing."]
+    return "\n".join(lines) + "\n"
