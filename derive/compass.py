@@ -232,7 +232,7 @@ def kernels():
         Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (1) [kg m^2].", [th, p], L["M"]),
         Kernel("bias", "C(theta, dtheta) dtheta + g(theta) of eq. (1) [N m].", [th, dth, p], L["C_dth"] + L["g"]),
         Kernel("gravity", "Gravity term g(theta) of eq. (1) [N m].", [th, p], L["g"]),
-        Kernel("energy", "Total mechanical energy E = T + V [J] (zero height: the slope line through the origin).", [th, dth, p], L["E"]),
+        Kernel("energy", "Total mechanical energy E = T + V [J]; V = 0 at height Z = 0 (the contact point at theta1 = 0).", [th, dth, p], L["E"]),
         Kernel("com_x", "CoM X-position X_g of eq. (5) [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
         Kernel("com_x_dot", "CoM X-velocity dX_g/dt of eq. (6) [m/s].", [th, dth, p], L["dXg"]),
         Kernel(
