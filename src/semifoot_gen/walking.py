@@ -350,7 +350,18 @@ def simulate(
     different (speed-gain decomposition).  Raises :class:`WalkingError` (with
     the partial trajectory as ``.result``) unless the run walked every step;
     ``check=False`` returns the trajectory with its status instead.
+    :class:`KneedParams` run the kneed walker (kneed_walking.simulate_kneed,
+    state0 of shape (6,), no impact_params).
     """
+    from semifoot_gen.kneed_params import KneedParams  # issue 4
+
+    if isinstance(params, KneedParams):
+        from semifoot_gen.kneed_walking import simulate_kneed
+
+        if impact_params is not None:
+            raise TypeError("impact_params is not supported for KneedParams (the heel-strike is the two-link model)")
+        return simulate_kneed(params, controller, state0, steps, t_max=t_max, rtol=rtol, atol=atol, min_alpha=min_alpha,
+                              h_max=h_max, record=record, check=check)
     ip = _check_params(params, impact_params)
     _check_options(steps, t_max, rtol, atol, min_alpha, h_max)
     y0 = _check_state(state0)

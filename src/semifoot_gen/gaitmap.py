@@ -1,0 +1,213 @@
+"""Gait families: continuation in one parameter, R x phi maps in parallel, saving.
+
+Continuation: the gait found at one parameter value is the Newton guess at the
+next (natural-parameter continuation); the family records each point's
+status, so a fold or a fall ends nothing but that point.
+
+Maps: each row (one R) is a continuation in phi; rows run on a pool of
+threads (the numba cores release the GIL), ``workers`` = 2 by default, with
+a tqdm progress bar over points.  Every point gets a status string; any
+exception in a point is recorded as "error: ..." and the sweep carries on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from concurrent.futures import ThreadPoolExecutor, as_completed
+
+import numpy as np
+
+from semifoot_gen import _checks
+from semifoot_gen.controllers import UVPDW, Passive
+from semifoot_gen.errors import InputError
+from semifoot_gen.gait import Gait, find_gait
+
+# A map trades the last digits for speed: integration rtol 1e-10 and Newton
+# tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11).
+MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10)
+
+FIELDS = ("period", "step_length", "speed", "alpha", "energy_loss", "max_multiplier", "residual", "balance_residual")
+
+
+def _set(params, controller, name, value):
+    """(params, controller) with parameter ``name`` (a CompassParams field or 'phi') set."""
+    if name == "phi":
+        if not isinstance(controller, UVPDW):
+            raise InputError("continuation in phi needs a UVPDW controller")
+        return params, dataclasses.replace(controller, phi=float(value))
+    if name not in params.as_dict():
+        raise InputError(f"unknown continuation parameter {name!r}: use phi or one of {sorted(params.as_dict())}")
+    return params.replace(**{name: float(value)}), controller
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitFamily:
+    """Gaits along one parameter; arrays index the values (NaN where no gait)."""
+
+    parameter: str
+    values: np.ndarray
+    gaits: tuple
+    status: np.ndarray  # str per value
+
+    def array(self, field: str) -> np.ndarray:
+        return np.array([getattr(g, field) if g.converged else math.nan for g in self.gaits])
+
+    @property
+    def states(self) -> np.ndarray:
+        return np.array([g.state if g.converged else np.full(4, np.nan) for g in self.gaits])
+
+    @property
+    def converged(self) -> np.ndarray:
+        return np.array([g.converged for g in self.gaits])
+
+
+def continuation(params, controller, parameter: str, values, guess=None, **find_kw) -> GaitFamily:
+    """Follow a gait family over ``values`` of ``parameter`` ('R', 'gamma', 'phi', ...).
+
+    ``guess`` starts the first point (a state or a Gait; default: find_gait's
+    own guesses).  After a failure the next point restarts from the last
+    converged gait.
+    """
+    vals = np.asarray(_checks.angles(values, parameter, -math.inf, math.inf), float)
+    if vals.ndim != 1 or vals.size == 0:
+        raise InputError(f"{parameter} values must be a non-empty 1-D array; got shape {vals.shape}")
+    gaits, status = [], []
+    last = guess
+    for v in vals:
+        try:
+            p, c = _set(params, controller, parameter, v)
+            g = find_gait(p, c, guess=last, **find_kw)
+            if not g.converged and last is not None and guess is None:
+                g2 = find_gait(p, c, **find_kw)
+                g = g2 if g2.converged else g
+        except InputError:
+            raise
+        except Exception as exc:  # noqa: BLE001  (a point's failure is data)
+            g = _error_gait(exc)
+        gaits.append(g)
+        status.append(g.status)
+        if g.converged:
+            last = g
+    return GaitFamily(parameter, vals, tuple(gaits), np.array(status))
+
+
+def _error_gait(exc) -> Gait:
+    nan = math.nan
+    return Gait(np.full(4, nan), nan, nan, nan, nan, nan, np.full(3, np.nan + 0j), math.inf, False,
+                f"error: {type(exc).__name__}", reason=str(exc))
+
+
+# ------------------------------------------------------------------ maps
+@dataclasses.dataclass(frozen=True)
+class GaitMap:
+    """UVPDW (or passive) gaits over R x phi; every array has shape (len(R), len(phi))."""
+
+    R: np.ndarray
+    phi: np.ndarray
+    exists: np.ndarray  # bool: Newton converged
+    stable: np.ndarray  # bool: exists and max |multiplier| < 1
+    status: np.ndarray  # str per point
+    state: np.ndarray  # (nR, nphi, 4) post-impact state
+    period: np.ndarray
+    step_length: np.ndarray
+    speed: np.ndarray
+    alpha: np.ndarray
+    energy_loss: np.ndarray  # |Delta E_hs| per step [J]
+    max_multiplier: np.ndarray
+    residual: np.ndarray
+    balance_residual: np.ndarray
+    seconds: float = math.nan
+
+    def as_arrays(self) -> dict:
+        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    def items(self):
+        return self.as_arrays().items()
+
+    def save(self, path) -> None:
+        """Write every array to an .npz (labels: R, phi; ``load`` reads it back)."""
+        np.savez_compressed(path, **self.as_arrays())
+
+    @classmethod
+    def load(cls, path) -> "GaitMap":
+        with np.load(path, allow_pickle=False) as z:
+            kw = {f.name: z[f.name] for f in dataclasses.fields(cls)}
+        kw["seconds"] = float(kw["seconds"])
+        return cls(**kw)
+
+
+def _row(params, controller, r, phis, find_kw):
+    """One map row: continuation in phi at foot radius r; never raises."""
+    out = []
+    last = None
+    p = params.replace(R=float(r))
+    for ph in phis:
+        try:
+            c = dataclasses.replace(controller, phi=float(ph)) if isinstance(controller, UVPDW) else controller
+            g = find_gait(p, c, guess=last, **find_kw) if last is not None else None
+            if g is None or not g.converged:
+                g = find_gait(p, c, **find_kw)
+        except Exception as exc:  # noqa: BLE001
+            g = _error_gait(exc)
+        out.append(g)
+        last = g if g.converged else None
+    return out
+
+
+def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers: int = 2, **find_kw) -> GaitMap:
+    """Gaits over the grid R [m] x phi [rad] (UVPDW on level ground by default).
+
+    With a :class:`Passive` controller the second axis is the slope: the
+    point (R[i], phi[j]) uses gamma = phi[j].  Rows run in parallel on
+    ``workers`` threads with a progress bar.  Other keywords go to
+    :func:`find_gait` (defaults: ``MAP_FIND_DEFAULTS``).
+    """
+    import time
+
+    from tqdm import tqdm
+
+    find_kw = {**MAP_FIND_DEFAULTS, **find_kw}
+
+    Rs = np.asarray(_checks.angles(R, "R", 0.0, params.l, hi_open=False), float)
+    ph = np.asarray(_checks.angles(phi, "phi", 0.0, math.pi / 4, lo_open=True), float)
+    if Rs.ndim != 1 or ph.ndim != 1 or Rs.size == 0 or ph.size == 0:
+        raise InputError(f"R and phi must be non-empty 1-D arrays; got shapes {Rs.shape} and {ph.shape}")
+    if not (isinstance(workers, int) and workers >= 1):
+        raise InputError(f"workers={workers!r} must be an integer >= 1")
+    ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
+    base = params.replace(gamma=0.0) if isinstance(ctrl, UVPDW) else params
+    if isinstance(ctrl, Passive):
+        # second axis = slope: run rows as continuations in gamma
+        def row(r):
+            fam = continuation(base.replace(R=float(r)), ctrl, "gamma", ph, **find_kw)
+            return list(fam.gaits)
+    else:
+        def row(r):
+            return _row(base, ctrl, r, ph, find_kw)
+
+    t0 = time.perf_counter()
+    rows = [None] * Rs.size
+    with tqdm(total=Rs.size * ph.size, desc="gait map", unit="pt", disable=not progress) as bar:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futs = {pool.submit(row, r): i for i, r in enumerate(Rs)}
+            for f in as_completed(futs):
+                rows[futs[f]] = f.result()
+                bar.update(ph.size)
+    secs = time.perf_counter() - t0
+    shape = (Rs.size, ph.size)
+    arr = {k: np.full(shape, np.nan) for k in FIELDS}
+    state = np.full(shape + (4,), np.nan)
+    exists = np.zeros(shape, bool)
+    status = np.empty(shape, dtype=object)
+    for i, rr in enumerate(rows):
+        for j, g in enumerate(rr):
+            status[i, j] = g.status
+            if g.converged:
+                exists[i, j] = True
+                state[i, j] = g.state
+                for k in FIELDS:
+                    arr[k][i, j] = getattr(g, k)
+    stable = exists & (np.nan_to_num(arr["max_multiplier"], nan=np.inf) < 1.0)
+    return GaitMap(Rs, ph, exists, stable, status.astype(str), state, arr["period"], arr["step_length"], arr["speed"],
+                   arr["alpha"], arr["energy_loss"], arr["max_multiplier"], arr["residual"], arr["balance_residual"], secs)
