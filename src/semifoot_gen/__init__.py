@@ -11,11 +11,28 @@ from semifoot_gen.impact import HeelStrike, heel_strike, impact_matrix, impact_s
 from semifoot_gen.params import CompassParams
 from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.kneed import KneeStrike, knee_strike
+from semifoot_gen.controllers import UVPDW, Passive
+from semifoot_gen.walking import Impacts, Trajectory, WalkingError, simulate
+from semifoot_gen.gait import Gait, find_gait, floquet_multipliers
+from semifoot_gen.gaitmap import GaitFamily, GaitMap, continuation, gait_map
 
 __version__ = "0.1.0"
 
 __all__ = [
     "CompassParams",
+    "Gait",
+    "GaitFamily",
+    "GaitMap",
+    "Impacts",
+    "Passive",
+    "Trajectory",
+    "UVPDW",
+    "WalkingError",
+    "continuation",
+    "find_gait",
+    "floquet_multipliers",
+    "gait_map",
+    "simulate",
     "HeelStrike",
     "InputError",
     "KneeStrike",
