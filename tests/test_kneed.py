@@ -123,7 +123,7 @@ def kneed_params(draw, R=None, gamma=None):
         l2=l2,
         l3=l3,
         b2=l2 * draw(st.floats(0.0, 1.0)),
-        b3=l3 * draw(st.floats(0.05, 1.0)),
+        b3=l3 * draw(st.floats(0.05, 0.95)),  # b3 = l3 with m2 = 0 puts the CoM at the lower end (invalid)
         R=l3 * draw(st.floats(0.0, 1.0)) if R is None else R,
         g=draw(st.floats(1.0, 20.0)),
         gamma=draw(st.floats(-0.3, 0.3)) if gamma is None else gamma,
@@ -434,3 +434,85 @@ def test_generated_kernels_equal_lambdify(lambdified):
             assert sg.com_x_dot(p, th, dth) == pytest.approx(float(f("dXg")), rel=1e-12, abs=1e-14)
             np.testing.assert_allclose(sg.points(p, th), f("pts"), rtol=1e-12, atol=1e-14)
             assert KK.swing_clearance(th, v) == pytest.approx(float(f("clr")), rel=1e-12, abs=1e-14)
+
+
+# ---------------------------------------------------------------- walking (issue 4: gaits, events, statuses)
+@pytest.fixture(scope="module")
+def fig3_gait():
+    from semifoot_gen.controllers import UVPDW
+    from semifoot_gen.gait import find_gait
+
+    p = KneedParams(R=0.4)
+    return p, UVPDW(phi=0.015), find_gait(p, UVPDW(phi=0.015))
+
+
+def test_kneed_uvpdw_gait_fixed_point(fig3_gait):
+    p, ctl, g = fig3_gait
+    assert g.converged, g.reason
+    assert g.residual < 1e-10
+    assert g.state.shape == (6,) and g.state[2] == g.state[1] and g.state[5] == g.state[4]
+    # eq. (2) over one step of a steady gait: M g tan(phi) (X_g advance) = knee-strike + heel-strike losses
+    assert abs(g.balance_residual) < 1e-8 * g.energy_loss
+    assert g.stable and g.period > 0 and g.speed > 0
+
+
+def test_kneed_walk_energy_in_every_phase(fig3_gait):
+    """dE/dt = M g tan(phi) dX_g/dt (eq. 2, the UVPDW law) inside each phase; impacts only lose energy."""
+    from semifoot_gen.walking import simulate
+
+    p, ctl, g = fig3_gait
+    tr = simulate(p, ctl, g.state, steps=2)
+    assert tr.ok and tr.steps == 2
+    k = p.M * p.g * math.tan(ctl.phi)
+    for s in range(2):
+        for ph in (0, 1):
+            sel = (tr.step == s) & (tr.phase == ph)
+            assert sel.sum() > 5
+            lhs = tr.E[sel] - tr.E[sel][0]
+            rhs = k * (tr.X_g[sel] - tr.X_g[sel][0])
+            np.testing.assert_allclose(lhs, rhs, atol=1e-8, err_msg=f"step {s} phase {ph}")
+    imp = tr.impacts
+    assert np.all(imp.knee_energy_change < 0) and np.all(imp.energy_change < 0)
+    # E jumps by the knee-strike loss between the free-knee end and the locked start
+    for s in range(2):
+        i = np.flatnonzero((tr.step == s) & (tr.phase == 0))[-1]
+        assert tr.E[i + 1] - tr.E[i] == pytest.approx(imp.knee_energy_change[s], abs=1e-10)
+        assert tr.theta[i, 2] - tr.theta[i, 1] == pytest.approx(0.0, abs=1e-10)  # knee-strike at th3 = th2
+    # the swing sole stays above ground for the default mass split
+    assert tr.scuffs == 0 and tr.min_clearance > 0
+
+
+def test_heavy_shank_scuffs_and_is_reported():
+    """Fig. 4: with m3 = 2.5 kg the UVPDW gait dips the sole below the ground: reported, not passed through."""
+    from semifoot_gen.controllers import UVPDW
+    from semifoot_gen.kneed_gait import find_kneed_gait
+    from semifoot_gen.walking import WalkingError, simulate
+
+    p = KneedParams(R=0.4, m2=2.5, m3=2.5)
+    g = find_kneed_gait(p, UVPDW(phi=0.015), allow_scuff=True)
+    assert g.converged and g.residual < 1e-10
+    with pytest.raises(WalkingError, match="scuffed"):
+        simulate(p, UVPDW(phi=0.015), g.state, steps=1)
+    tr = simulate(p, UVPDW(phi=0.015), g.state, steps=1, check=False)
+    assert tr.status == "foot_scuffs" and tr.clearance[-1] < 0
+    strict = find_kneed_gait(p, UVPDW(phi=0.015), g)
+    assert not strict.converged and "foot_scuffs" in strict.status
+
+
+def test_other_statuses():
+    from semifoot_gen.controllers import UVPDW
+    from semifoot_gen.kneed_walking import simulate_kneed
+
+    ctl = UVPDW(phi=0.015)
+    p = KneedParams(R=0.4)
+    assert simulate_kneed(p, ctl, [-0.2, 0.2, 0.2, 0.8, 1.0, 1.0], steps=1, check=False).status == "fell"
+    assert simulate_kneed(p, ctl, [-0.2, 0.2, 0.2, 0.5, 0.5, 0.5], steps=1, check=False).status == "singular"
+    heavy = KneedParams(R=0.4, m2=0.5, m3=4.5)
+    tr = simulate_kneed(heavy, ctl, [-0.3, 0.3, 0.3, 1.0, 0.7, 0.7], steps=1, check=False)
+    assert tr.status == "foot_scuffs"  # the heavy shank drags the sole through the ground first
+    tr = simulate_kneed(heavy, ctl, [-0.3, 0.3, 0.3, 1.0, 0.7, 0.7], steps=1, check=False, allow_scuff=True)
+    assert tr.status == "knee_never_extends" and tr.scuffs > 0  # then lands ahead with the knee bent
+    with pytest.raises(InputError, match="hyperextended"):
+        simulate_kneed(p, ctl, [-0.2, 0.2, 0.1, 1.0, 0.0, 0.0])
+    with pytest.raises(InputError, match=r"\(6,\)"):
+        simulate_kneed(p, ctl, [-0.2, 0.2, 1.0, 0.0])
