@@ -73,7 +73,10 @@ def _parse_value(text: str, name: str):
 def read_toml(path) -> dict:
     """The parsed TOML file (OSError / TOMLDecodeError propagate to main)."""
     with open(path, "rb") as f:
-        return tomllib.load(f)
+        try:
+            return tomllib.load(f)
+        except UnicodeDecodeError:
+            raise CLIError(f"{path} is not a UTF-8 text (TOML) file") from None
 
 
 def build_params(model: str, toml_path=None, sets=(), fixed=()):
@@ -223,7 +226,7 @@ def cmd_sweep(args) -> int:
 
 
 def _controller(args):
-    from semifoot_gen import UVPDW, Passive
+    from semifoot_gen.controllers import UVPDW, Passive
 
     if args.controller == "passive":
         return Passive()
@@ -241,15 +244,14 @@ def gait_record(gait) -> dict:
 
 def _walking_api(what):
     try:
-        import semifoot_gen.gait  # noqa: F401  (issue 3)
-        from semifoot_gen import UVPDW, Passive, find_gait  # noqa: F401
+        from semifoot_gen import controllers, gait  # noqa: F401  (issue 3)
     except ImportError as exc:
         raise CLIError(f"{what} needs the walking code of issue 3 (semifoot_gen.gait), which this install lacks: {exc}") from None
 
 
 def cmd_gait(args) -> int:
     _walking_api("semifoot gait")
-    from semifoot_gen import find_gait
+    from semifoot_gen.gait import find_gait
 
     params = build_params(args.model, args.params, args.sets)
     ctrl = _controller(args)
@@ -274,21 +276,61 @@ def cmd_gait(args) -> int:
     return 0 if gait.converged else 1
 
 
+def gait_map_data(params, R, phi, progress=True) -> dict:
+    """UVPDW gaits on R x phi (rows R): exists, stable, max |multiplier|, speed [m/s], |dE_hs| per step [J], alpha, period.
+
+    Uses issue 3's parallel ``gaitmap.gait_map`` when it exists; otherwise continues
+    each phi column in R (claims.gait_family), serially.
+    """
+    from tqdm import tqdm
+
+    try:
+        from semifoot_gen.gaitmap import gait_map as fn  # issue 3: rows in parallel over the cores
+    except ImportError:
+        fn = None
+    if fn is not None:
+        res = fn(params, R, phi, progress=progress)
+        arrays = res.as_arrays() if hasattr(res, "as_arrays") else dict(res)
+        arrays.pop("seconds", None)  # wall time: not part of the (deterministic) data
+        return {k: np.asarray(v) for k, v in arrays.items()}
+    from semifoot_gen.claims import gait_family
+
+    keys = ("speed", "energy_loss", "alpha", "period", "max_abs_multiplier")
+    out = {k: np.full((R.size, phi.size), np.nan) for k in keys}
+    out["exists"] = np.zeros((R.size, phi.size), bool)
+    for j, ph in enumerate(tqdm(phi, desc="gait map (phi columns)", disable=None if progress else True)):
+        for i, g in enumerate(gait_family(params, float(ph), R)):
+            if g is None:
+                continue
+            out["exists"][i, j] = True
+            for k in keys[:-1]:
+                out[k][i, j] = float(getattr(g, k))
+            out["max_abs_multiplier"][i, j] = float(np.max(np.abs(g.multipliers)))
+    out["stable"] = out["exists"] & (np.nan_to_num(out["max_abs_multiplier"], nan=np.inf) < 1.0)
+    out["R"], out["phi"] = R, phi
+    return out
+
+
 def cmd_gait_map(args) -> int:
     _walking_api("semifoot gait-map")
-    from semifoot_gen import gait as gait_mod
-
     params = build_params(args.model, args.params, args.sets, fixed=("R",))
     R = parse_range(args.R, "R")
     phi = parse_range(args.phi, "phi")
     if args.out.suffix.lower() != ".npz":
         raise CLIError(f"output {args.out}: gait maps are written as .npz")
-    gmap = gait_mod.gait_map(params, R=R, phi=phi, progress=not args.quiet)
-    arrays = {k: np.asarray(v) for k, v in gmap.items()} if isinstance(gmap, dict) else dict(gmap.as_arrays())
+    params.replace(R=float(R.max()))  # R > l: ParameterError before any work
+    from semifoot_gen.controllers import UVPDW
+
+    for ph in phi:
+        UVPDW(phi=float(ph))  # phi outside (0, pi/4): ParameterError before any work
+    data = gait_map_data(params, R, phi, progress=not args.quiet)
     from semifoot_gen import outputs
 
-    outputs.save_npz(args.out, arrays, provenance(params, kind="gait_map", grid={"R": R, "phi": phi}))
-    print(f"gait-map: {R.size} x {phi.size} (R x phi) grid; wrote {args.out}")
+    outputs.save_npz(args.out, data, provenance(params, kind="gait_map", grid={"R": R, "phi": phi},
+                                                note="rows R [m], columns phi [rad]"))
+    if not args.quiet:
+        print(f"gait-map: {R.size} x {phi.size} (R x phi): {int(data['exists'].sum())} gaits, "
+              f"{int(data['stable'].sum())} stable; wrote {args.out}")
     return 0
 
 
