@@ -240,3 +240,19 @@ def test_gait_map_bad_grid():
         gait_map(CompassParams(), R=[0.3, 2.0], phi=[0.02], progress=False)
     with pytest.raises(InputError, match="phi"):
         gait_map(CompassParams(), R=[0.3], phi=[0.0], progress=False)
+
+
+def test_speed_decomposition_split_models():
+    """At R = R_ref the split walkers are the base walker (identity); above it each gains speed."""
+    from semifoot_gen.speed import speed_decomposition
+
+    d = speed_decomposition(CompassParams(gamma=GAMMA), Passive(), [0.0, 0.3])
+    for v in (d.speed_full, d.speed_stance, d.speed_collision):
+        assert abs(v[0] - d.speed_base) < 1e-9
+        assert v[1] > d.speed_base
+    assert d.speed_full[1] > max(d.speed_stance[1], d.speed_collision[1])
+    assert 0 < d.share_collision[1] < 1 and 0 < d.share_stance[1] < 1
+    # the collision with feet of radius R loses a smaller share of the kinetic energy
+    assert d.frac_collision[1] < d.frac_base
+    with pytest.raises(InputError, match="no base gait"):
+        speed_decomposition(CompassParams(), UVPDW(phi=0.02), [0.3])

@@ -185,6 +185,8 @@ class Gait:
     energy_input   energy fed in per step: M g tan(phi) dX_g (UVPDW) or
                    M g (vertical CoM drop) = M g sin(gamma) com_advance (passive) [J]
     balance_residual  energy_input - energy_loss [J] (0 on a steady gait)
+    pre_impact     the state just before heel-strike
+    loss_fraction  energy_loss over the pre-impact kinetic energy (of the impact model)
     """
 
     state: np.ndarray
@@ -203,6 +205,8 @@ class Gait:
     jacobian: np.ndarray = None
     iterations: int = 0
     reason: str = ""
+    pre_impact: np.ndarray = None  # [theta1-, theta2-, dtheta1-, dtheta2-] at heel-strike
+    loss_fraction: float = math.nan  # energy_loss / pre-impact kinetic energy (impact model)
 
     @property
     def stable(self) -> bool:
@@ -237,7 +241,7 @@ def _default_guesses(params, controller):
     return out
 
 
-def _metrics(params, controller, x, info, p):
+def _metrics(params, controller, x, info, p, pimp=None):
     """Period, lengths, energy loss and the energy balance from one step's data."""
     period = float(info[0])
     thm = np.ascontiguousarray(info[1:3])
@@ -261,7 +265,12 @@ def _metrics(params, controller, x, info, p):
         advance = float(tang @ d)
         inp = -Mg * float(d[1])  # M g (vertical drop)
     alpha = 0.5 * float(thm[0] - thm[1])
-    return dict(period=period, step_length=step_length, speed=step_length / period, alpha=alpha, energy_loss=loss,
+    Mm = np.empty((2, 2))
+    K.mass_matrix(thm, p if pimp is None else pimp, Mm)
+    dthm = np.asarray(info[3:5], float)
+    kin = 0.5 * float(dthm @ Mm @ dthm)
+    return dict(pre_impact=np.asarray(info[1:5], float).copy(), loss_fraction=loss / kin,
+                period=period, step_length=step_length, speed=step_length / period, alpha=alpha, energy_loss=loss,
                 com_advance=advance, energy_input=inp, balance_residual=inp - loss)
 
 
@@ -301,9 +310,10 @@ def _finish(params, controller, p, pimp, c, opts, outcome, wst, x, res, its, fd)
     mult = np.linalg.eigvals(J).astype(complex)
     mult = mult[np.argsort(-np.abs(mult))]
     res = float(np.max(np.abs(xn - x)))
-    m = _metrics(params, controller, x, info, p)
+    m = _metrics(params, controller, x, info, p, pimp)
     return Gait(state, m["period"], m["step_length"], m["speed"], m["alpha"], m["energy_loss"], mult, res, True,
-                "converged", m["com_advance"], m["energy_input"], m["balance_residual"], J, int(its), "")
+                "converged", m["com_advance"], m["energy_input"], m["balance_residual"], J, int(its), "",
+                m["pre_impact"], m["loss_fraction"])
 
 
 def find_gait(

@@ -1,0 +1,109 @@
+"""Where the speed gain with R comes from: stance rolling or heel-strike (the paper's claim).
+
+Four gait families over the foot radius R, each followed by continuation:
+
+    full       R in stance and in the collision (the real walker)
+    stance     R in stance, the collision of point feet (impact_params R = R_ref)
+    collision  point-foot stance (R = R_ref), the collision with feet of radius R
+    base       R = R_ref everywhere (one gait, the reference speed v0)
+
+R_ref = 0 (point feet) by default.
+
+The "stance" and "collision" walkers are hybrid models that split the two
+effects: the stance dynamics (M, C, g, X_g and the UVPDW torque) use one
+radius, the heel-strike map (eqs. 10-15) the other; the guard does not depend
+on R (walking.py).  The speed gains v - v0 of the split walkers, as shares of
+the full walker's gain, say how much of the gain each effect carries;
+1 - share_stance - share_collision is the interaction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from semifoot_gen import _checks
+from semifoot_gen.gait import find_gait
+from semifoot_gen.errors import InputError
+
+
+@dataclasses.dataclass(frozen=True)
+class SpeedDecomposition:
+    R: np.ndarray
+    R_ref: float
+    speed_full: np.ndarray  # [m/s], NaN where no gait
+    speed_stance: np.ndarray
+    speed_collision: np.ndarray
+    speed_base: float
+    loss_full: np.ndarray  # |Delta E_hs| per step [J]
+    frac_full: np.ndarray  # |Delta E_hs| / pre-impact kinetic energy
+    frac_stance: np.ndarray
+    frac_collision: np.ndarray
+    frac_base: float
+    loss_stance: np.ndarray
+    loss_collision: np.ndarray
+    loss_base: float
+    stable_full: np.ndarray
+    stable_stance: np.ndarray
+    stable_collision: np.ndarray
+
+    @property
+    def share_stance(self) -> np.ndarray:
+        """(v_stance - v0) / (v_full - v0)."""
+        return (self.speed_stance - self.speed_base) / (self.speed_full - self.speed_base)
+
+    @property
+    def share_collision(self) -> np.ndarray:
+        """(v_collision - v0) / (v_full - v0)."""
+        return (self.speed_collision - self.speed_base) / (self.speed_full - self.speed_base)
+
+    def table(self) -> str:
+        rows = [f"{'R [m]':>6} {'v_full':>8} {'v_stance':>9} {'v_coll':>8} {'share_st':>9} {'share_col':>9}"
+                f" {'loss%full':>9} {'loss%st':>8} {'loss%col':>8}"]
+        for i, r in enumerate(self.R):
+            rows.append(f"{r:6.3f} {self.speed_full[i]:8.4f} {self.speed_stance[i]:9.4f} {self.speed_collision[i]:8.4f}"
+                        f" {self.share_stance[i]:9.3f} {self.share_collision[i]:9.3f} {100 * self.frac_full[i]:9.2f}"
+                        f" {100 * self.frac_stance[i]:8.2f} {100 * self.frac_collision[i]:8.2f}")
+        rows.append(f"base (R = {self.R_ref}): v0 = {self.speed_base:.4f} m/s, |dE_hs| = {self.loss_base:.4f} J "
+                    f"({100 * self.frac_base:.2f} % of the pre-impact kinetic energy)")
+        return "\n".join(rows)
+
+
+def _family(make, controller, R, guess0, find_kw):
+    speed, loss, stable = np.full(R.size, np.nan), np.full(R.size, np.nan), np.zeros(R.size, bool)
+    frac = np.full(R.size, np.nan)
+    last = guess0
+    for i, r in enumerate(R):
+        p, ip = make(float(r))
+        g = find_gait(p, controller, guess=last, impact_params=ip, **find_kw)
+        if not g.converged:
+            g = find_gait(p, controller, impact_params=ip, **find_kw)
+        if g.converged:
+            speed[i], loss[i], stable[i], frac[i] = g.speed, g.energy_loss, g.stable, g.loss_fraction
+            last = g
+    return speed, loss, stable, frac
+
+
+def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find_kw) -> SpeedDecomposition:
+    """The four families of the module docstring over ``R_values`` [m] (increasing from R_ref).
+
+    ``params`` gives everything but R (slope gamma for Passive, gamma = 0 for
+    UVPDW).  ``R_ref`` replaces 0 as the reference radius (the "point foot"
+    of the split walkers and the base gait): UVPDW on level ground has no
+    point-foot gait (the law of eq. 4 turns singular), so it needs R_ref > 0.
+    The base gait must exist (else InputError).
+    """
+    R = np.asarray(_checks.angles(R_values, "R", 0.0, params.l, hi_open=False), float)
+    if R.ndim != 1 or R.size == 0:
+        raise InputError(f"R_values must be a non-empty 1-D array; got shape {R.shape}")
+    p0 = params.replace(R=float(R_ref))
+    base = find_gait(p0, controller, **find_kw)
+    if not base.converged:
+        raise InputError(f"no base gait at R = R_ref = {R_ref} for {controller.describe()}: {base.reason}")
+    full = _family(lambda r: (params.replace(R=r), None), controller, R, base, find_kw)
+    stance = _family(lambda r: (params.replace(R=r), p0), controller, R, base, find_kw)
+    coll = _family(lambda r: (p0, params.replace(R=r)), controller, R, base, find_kw)
+    return SpeedDecomposition(R, float(R_ref), full[0], stance[0], coll[0], base.speed, full[1], full[3], stance[3], coll[3],
+                              base.loss_fraction, stance[1], coll[1], base.energy_loss, full[2], stance[2], coll[2])
