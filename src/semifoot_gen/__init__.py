@@ -3,52 +3,41 @@
     from semifoot_gen import CompassParams, impact_singular_values
     p = CompassParams(R=0.3)
     impact_singular_values(p, 0.2)
+
+Names are imported on first use (PEP 562), so ``import semifoot_gen`` and the
+``semifoot derive`` command work even while generated/ is stale; the first
+use of a kernel-backed name then raises KernelManifestError with the fix.
 """
 
-from semifoot_gen.dynamics import bias, com_x, com_x_dot, energy, gravity, mass_matrix, points
-from semifoot_gen.errors import InputError, KernelManifestError, ParameterError
-from semifoot_gen.impact import HeelStrike, heel_strike, impact_matrix, impact_singular_values, sv_sweep
-from semifoot_gen.params import CompassParams
-from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.kneed import KneeStrike, knee_strike
-from semifoot_gen.controllers import UVPDW, Passive
-from semifoot_gen.walking import Impacts, Trajectory, WalkingError, simulate
-from semifoot_gen.gait import Gait, find_gait, floquet_multipliers
-from semifoot_gen.gaitmap import GaitFamily, GaitMap, continuation, gait_map
+from importlib import import_module
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "CompassParams",
-    "Gait",
-    "GaitFamily",
-    "GaitMap",
-    "Impacts",
-    "Passive",
-    "Trajectory",
-    "UVPDW",
-    "WalkingError",
-    "continuation",
-    "find_gait",
-    "floquet_multipliers",
-    "gait_map",
-    "simulate",
-    "HeelStrike",
-    "InputError",
-    "KneeStrike",
-    "KneedParams",
-    "KernelManifestError",
-    "ParameterError",
-    "bias",
-    "com_x",
-    "com_x_dot",
-    "energy",
-    "gravity",
-    "heel_strike",
-    "impact_matrix",
-    "impact_singular_values",
-    "knee_strike",
-    "mass_matrix",
-    "points",
-    "sv_sweep",
-]
+_EXPORTS = {
+    "semifoot_gen.errors": ["InputError", "KernelManifestError", "ParameterError"],
+    "semifoot_gen.params": ["CompassParams"],
+    "semifoot_gen.kneed_params": ["KneedParams"],
+    "semifoot_gen.dynamics": ["bias", "com_x", "com_x_dot", "energy", "gravity", "mass_matrix", "points"],
+    "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values", "sv_sweep"],
+    "semifoot_gen.kneed": ["KneeStrike", "knee_strike"],
+    "semifoot_gen.controllers": ["UVPDW", "Passive"],
+    "semifoot_gen.walking": ["Impacts", "Trajectory", "WalkingError", "simulate"],
+    "semifoot_gen.gait": ["Gait", "find_gait", "floquet_multipliers"],
+    "semifoot_gen.gaitmap": ["GaitFamily", "GaitMap", "continuation", "gait_map"],
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    try:
+        module = _WHERE[name]
+    except KeyError:
+        raise AttributeError(f"module 'semifoot_gen' has no attribute {name!r}") from None
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
