@@ -49,15 +49,20 @@ class SpeedDecomposition:
     stable_stance: np.ndarray
     stable_collision: np.ndarray
 
+    def _share(self, v):
+        gain = self.speed_full - self.speed_base
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(np.abs(gain) > 1e-9, (v - self.speed_base) / gain, np.nan)
+
     @property
     def share_stance(self) -> np.ndarray:
-        """(v_stance - v0) / (v_full - v0)."""
-        return (self.speed_stance - self.speed_base) / (self.speed_full - self.speed_base)
+        """(v_stance - v0) / (v_full - v0); NaN where the full gain is 0 (R = R_ref)."""
+        return self._share(self.speed_stance)
 
     @property
     def share_collision(self) -> np.ndarray:
-        """(v_collision - v0) / (v_full - v0)."""
-        return (self.speed_collision - self.speed_base) / (self.speed_full - self.speed_base)
+        """(v_collision - v0) / (v_full - v0); NaN where the full gain is 0 (R = R_ref)."""
+        return self._share(self.speed_collision)
 
     def table(self) -> str:
         rows = [f"{'R [m]':>6} {'v_full':>8} {'v_stance':>9} {'v_coll':>8} {'share_st':>9} {'share_col':>9}"
