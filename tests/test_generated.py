@@ -150,3 +150,21 @@ def test_wheel_ships_the_kernels(tmp_path):
     for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/manifest.json", "semifoot_gen/impact.py"):
         assert f in names
     assert not any(n.startswith("derive/") for n in names)
+
+
+def test_numba_cache_dropped_when_any_source_changes(tmp_path):
+    """A cached runtime function must not outlive a change to a kernel it calls (numba keys on its own file)."""
+    from semifoot_gen import _cache
+
+    rt, gen = tmp_path / "rt", tmp_path / "gen"
+    for d in (rt, gen):
+        d.mkdir()
+        (d / "mod.py").write_text("x = 1\n")
+    (rt / "__pycache__").mkdir()
+    cached = rt / "__pycache__" / "mod.f-1.py311.nbi"
+    cached.write_text("machine code")
+    assert _cache.refresh(rt, gen) is True and not cached.exists()
+    cached.write_text("machine code")
+    assert _cache.refresh(rt, gen) is False and cached.exists()  # nothing changed: cache kept
+    (gen / "mod.py").write_text("x = 2\n")  # `make derive` changed a kernel
+    assert _cache.refresh(rt, gen) is True and not cached.exists()

@@ -13,6 +13,7 @@ import hashlib
 import json
 from pathlib import Path
 
+from semifoot_gen import _cache
 from semifoot_gen import generated as _generated_pkg
 from semifoot_gen.errors import KernelManifestError
 
@@ -56,6 +57,7 @@ def check_manifest(gen_dir: Path) -> dict:
 
 GENERATED_DIR = Path(_generated_pkg.__file__).resolve().parent
 MANIFEST = check_manifest(GENERATED_DIR)
+_cache.refresh(Path(__file__).resolve().parent, GENERATED_DIR)
 
 from semifoot_gen.generated import compass  # noqa: E402  (only after the check)
 from semifoot_gen.generated import kneed  # noqa: E402
