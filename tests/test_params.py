@@ -20,7 +20,7 @@ def test_every_problem_is_listed_in_one_error():
         assert field in msg
 
 
-@pytest.mark.parametrize("bad", [math.nan, math.inf, "x", None])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, "x", None, True])
 def test_non_finite_or_non_numeric(bad):
     with pytest.raises(ParameterError, match="R="):
         CompassParams(R=bad)

@@ -7,8 +7,7 @@ import math
 
 import numpy as np
 
-from semifoot_gen.errors import ParameterError
-from semifoot_gen.params import CompassParams
+from semifoot_gen.params import CompassParams, validate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,25 +58,7 @@ class KneedParams:
     gamma: float = 0.0
 
     def __post_init__(self):
-        problems = []
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if isinstance(v, bool):
-                problems.append(f"{f.name}={v!r} is not a number")
-                continue
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                problems.append(f"{f.name}={v!r} is not a number")
-                continue
-            if not math.isfinite(fv):
-                problems.append(f"{f.name}={v!r} is not finite")
-                continue
-            object.__setattr__(self, f.name, fv)
-        if not problems:
-            problems = _kneed_problems(self)
-        if problems:
-            raise ParameterError(f"invalid {type(self).__name__}: " + "; ".join(problems))
+        validate(self, _kneed_problems)
 
     # ---------------------------------------------------------------- derived
     @property

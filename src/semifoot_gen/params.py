@@ -40,22 +40,7 @@ class CompassParams:
     I: float = 0.0
 
     def __post_init__(self):
-        problems = []
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                problems.append(f"{f.name}={v!r} is not a number")
-                continue
-            if not math.isfinite(fv):
-                problems.append(f"{f.name}={v!r} is not finite")
-                continue
-            object.__setattr__(self, f.name, fv)
-        if not problems:
-            problems = _compass_problems(self)
-        if problems:
-            raise ParameterError(f"invalid {type(self).__name__}: " + "; ".join(problems))
+        validate(self, _compass_problems)
 
     @property
     def b(self) -> float:
@@ -77,6 +62,32 @@ class CompassParams:
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+
+def validate(params, physical_problems) -> None:
+    """Coerce every field of a frozen parameter dataclass to float, then check it.
+
+    Collects every problem (not numeric, not finite, then the model's physical
+    ranges from ``physical_problems(params)``) into one ParameterError.
+    """
+    problems = []
+    for f in dataclasses.fields(params):
+        v = getattr(params, f.name)
+        try:
+            if isinstance(v, bool):
+                raise TypeError
+            fv = float(v)
+        except (TypeError, ValueError):
+            problems.append(f"{f.name}={v!r} is not a number")
+            continue
+        if not math.isfinite(fv):
+            problems.append(f"{f.name}={v!r} is not finite")
+            continue
+        object.__setattr__(params, f.name, fv)
+    if not problems:
+        problems = physical_problems(params)
+    if problems:
+        raise ParameterError(f"invalid {type(params).__name__}: " + "; ".join(problems))
 
 
 def _compass_problems(p: CompassParams) -> list[str]:
