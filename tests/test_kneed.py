@@ -486,7 +486,8 @@ def test_heavy_shank_scuffs_and_is_reported():
     """Fig. 4: with m3 = 2.5 kg the UVPDW gait dips the sole below the ground: reported, not passed through."""
     from semifoot_gen.controllers import UVPDW
     from semifoot_gen.kneed_gait import find_kneed_gait
-    from semifoot_gen.walking import WalkingError, simulate
+    from semifoot_gen.errors import WalkingError
+    from semifoot_gen.walking import simulate
 
     p = KneedParams(R=0.4, m2=2.5, m3=2.5)
     g = find_kneed_gait(p, UVPDW(phi=0.015), allow_scuff=True)

@@ -14,14 +14,14 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "semifoot_gen.errors": ["InputError", "KernelManifestError", "ParameterError"],
+    "semifoot_gen.errors": ["InputError", "KernelManifestError", "ParameterError", "WalkingError"],
     "semifoot_gen.params": ["CompassParams"],
     "semifoot_gen.kneed_params": ["KneedParams"],
     "semifoot_gen.dynamics": ["bias", "com_x", "com_x_dot", "energy", "gravity", "mass_matrix", "points"],
     "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values", "sv_sweep"],
     "semifoot_gen.kneed": ["KneeStrike", "knee_strike"],
     "semifoot_gen.controllers": ["UVPDW", "Passive"],
-    "semifoot_gen.walking": ["Impacts", "Trajectory", "WalkingError", "simulate"],
+    "semifoot_gen.walking": ["Impacts", "Trajectory", "simulate"],
     "semifoot_gen.gait": ["Gait", "find_gait", "floquet_multipliers"],
     "semifoot_gen.gaitmap": ["GaitFamily", "GaitMap", "continuation", "gait_map"],
 }

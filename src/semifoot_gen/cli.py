@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.errors import InputError, KernelManifestError, ParameterError
+from semifoot_gen.errors import InputError, KernelManifestError, ParameterError, WalkingError
 
 PROG = "semifoot"
 
@@ -436,14 +436,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _user_errors() -> tuple:
-    errs = [CLIError, ParameterError, InputError, KernelManifestError, OSError, tomllib.TOMLDecodeError]
-    try:  # issue 3's single-run failures (fell, singular controller, ...)
-        from semifoot_gen.walking import WalkingError
-
-        errs.append(WalkingError)
-    except ImportError:
-        pass
-    return tuple(errs)
+    return (CLIError, ParameterError, InputError, KernelManifestError, WalkingError, OSError, tomllib.TOMLDecodeError)
 
 
 def main(argv=None) -> int:

@@ -11,3 +11,11 @@ class InputError(ValueError):
 
 class KernelManifestError(RuntimeError):
     """The generated kernels do not match their manifest or the derive sources."""
+
+
+class WalkingError(RuntimeError):
+    """A single run did not walk the requested steps; ``.result`` holds what it did."""
+
+    def __init__(self, message, result=None):
+        super().__init__(message)
+        self.result = result

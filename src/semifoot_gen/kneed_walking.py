@@ -46,7 +46,8 @@ from semifoot_gen.impact import heel_strike_core
 from semifoot_gen.integrate import ABORT, CHECK, CHECK_SIG, EVENT, EVENT_SIG, RHS_SIG, T_MAX, integrate_event
 from semifoot_gen.kneed import knee_strike_core
 from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.walking import WalkingError, compass_event, compass_rhs, frame_offsets, hip_torque
+from semifoot_gen.errors import WalkingError
+from semifoot_gen.walking import compass_event, compass_rhs, frame_offsets, hip_torque
 
 WALKED, FELL, NO_STRIKE, SINGULAR, FAILED, NO_KNEE, SCUFF = 0, 1, 2, 3, 4, 5, 6
 STATUS_NAMES = ("walked", "fell", "no_heel_strike", "singular", "integration_failed", "knee_never_extends", "foot_scuffs")

@@ -41,7 +41,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen._kernels import compass as K
 from semifoot_gen.controllers import controller_vector
-from semifoot_gen.errors import InputError, ParameterError
+from semifoot_gen.errors import InputError, ParameterError, WalkingError
 from semifoot_gen.impact import heel_strike_core
 from semifoot_gen.integrate import (
     ABORT,
@@ -61,14 +61,6 @@ STATUS_NAMES = ("walked", "fell", "no_heel_strike", "singular", "integration_fai
 HALF_PI = 0.5 * math.pi
 RHS_SINGULAR = 1  # rhs abort code: the UVPDW law is singular (|dtheta_H| small)
 CHECK_FELL = -1
-
-
-class WalkingError(RuntimeError):
-    """A single run did not walk the requested steps; ``.result`` holds what it did."""
-
-    def __init__(self, message, result=None):
-        super().__init__(message)
-        self.result = result
 
 
 # ------------------------------------------------------------------ cfuncs
