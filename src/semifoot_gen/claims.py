@@ -31,6 +31,7 @@ from semifoot_gen.impact import (
     impact_singular_values,
     sv_sweep,
 )
+from semifoot_gen.errors import InputError
 from semifoot_gen.outputs import dumps, params_record
 from semifoot_gen.params import CompassParams
 
@@ -538,43 +539,33 @@ def _traj_arrays(tr):
 def speed_split(params, phi, R_ref, R_values, progress=False):
     """Heel-strike vs stance share of the UVPDW speed gain from R_ref to each R.
 
-    Four gaits per R, built with simulate/find_gait's ``impact_params`` (stance
-    dynamics with one foot radius, heel-strike map with another):
+    The four gait families of :func:`semifoot_gen.speed.speed_decomposition`
+    (stance dynamics with one foot radius, heel-strike map with another):
     v(R_ref, R_ref), v(R, R) (the real walker), v(R stance, R_ref impact)
     ("stance only") and v(R_ref stance, R impact) ("heel-strike only").  The
-    gain v(R, R) - v(R_ref, R_ref) splits exactly into a heel-strike part and
-    a stance part by averaging the two orders of switching the effects on
-    (a two-player Shapley split):
-        heel   = [(v_hs_only - v_ref) + (v_full - v_stance_only)] / 2
-        stance = [(v_stance_only - v_ref) + (v_full - v_hs_only)] / 2.
+    gain splits exactly into a heel-strike and a stance part by averaging the
+    two orders of switching the effects on (SpeedDecomposition.collision_part).
+    None if there is no gait at R_ref.
     """
-    from tqdm import tqdm
+    from semifoot_gen.controllers import UVPDW
+    from semifoot_gen.speed import speed_decomposition
 
-    pref = params.replace(R=float(R_ref))
-    ref = find_gait_robust(pref, phi)
-    if ref is None:
+    try:
+        d = speed_decomposition(params, UVPDW(phi=phi), R_values, R_ref=float(R_ref))
+    except InputError:
         return None
-    rows, pf, ps, ph = [], ref, ref, ref
-    for r in tqdm(list(R_values), desc="speed split", leave=False, disable=None if progress else True):
-        pr = params.replace(R=float(r))
-        full = find_gait_robust(pr, phi, [pf, ref])
-        st = find_gait_robust(pr, phi, [ps, full, ref], impact_params=pref)
-        hs = find_gait_robust(pref, phi, [ph, ref, full], impact_params=pr)
+    rows = []
+    for i, r in enumerate(d.R):
         row = {"R": float(r)}
-        for name, g in (("full", full), ("stance_only", st), ("heel_strike_only", hs)):
-            row[f"speed_{name}"] = None if g is None else float(g.speed)
-        if None not in (full, st, hs):
-            pf, ps, ph = full, st, hs
-            v0, vf, vs, vh = ref.speed, full.speed, st.speed, hs.speed
-            gain = vf - v0
-            heel = 0.5 * ((vh - v0) + (vf - vs))
-            stance = 0.5 * ((vs - v0) + (vf - vh))
-            row.update(gain=gain, heel_strike_part=heel, stance_part=stance,
-                       heel_strike_share=heel / gain if gain != 0 else None,
-                       heel_strike_first_order=(vh - v0) / gain if gain != 0 else None,
-                       stance_first_order=(vs - v0) / gain if gain != 0 else None)
+        for name, v in (("full", d.speed_full), ("stance_only", d.speed_stance), ("heel_strike_only", d.speed_collision)):
+            row[f"speed_{name}"] = float(v[i]) if np.isfinite(v[i]) else None
+        gain = d.speed_full[i] - d.speed_base
+        if None not in row.values() and gain != 0:
+            row.update(gain=float(gain), heel_strike_part=float(d.collision_part[i]), stance_part=float(d.stance_part[i]),
+                       heel_strike_share=float(d.collision_part[i] / gain),
+                       heel_strike_first_order=float(d.share_collision[i]), stance_first_order=float(d.share_stance[i]))
         rows.append(row)
-    return {"R_ref": float(R_ref), "speed_ref": float(ref.speed), "rows": rows}
+    return {"R_ref": float(R_ref), "speed_ref": float(d.speed_base), "rows": rows}
 
 
 def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=0.9) -> dict:
@@ -640,7 +631,7 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
         f"UVPDW gaits at phi = {phi} rad over R (continuation): speed, period, step length, |dE_hs| per step, the fraction "
         "of the pre-impact kinetic energy lost; then the speed gain from the smallest R with a gait split into heel-strike "
         "and stance parts with counterfactual walkers whose heel-strike map uses another foot radius than their stance "
-        f"(claims.speed_split); holds if the heel-strike share is >= {holds_share} everywhere, qualified if > 1/2",
+        f"(claims.speed_split, speed.speed_decomposition); holds if the heel-strike share is >= {holds_share} everywhere, qualified if > 1/2",
         ev, {"params": params_record(params), "phi": phi, "R": R_values},
     )
 

@@ -190,21 +190,18 @@ def plot_gait_metrics(fam, stem) -> list[Path]:
 
 
 # ------------------------------------------------------------------ Figs. 3 and 4 (issue 4)
-def kneed_figures(out_dir, quick=False) -> list[Path]:
-    """Fig. 3 (kneed UVPDW stick diagram) and Fig. 4 (foot clearance) from the kneed code's data functions."""
-    try:
-        from semifoot_gen import kneed
-    except ImportError:
-        return []
+def kneed_figures(out_dir, data_dir=None, meta=None) -> list[Path]:
+    """Fig. 3 (kneed UVPDW stick diagram) and Fig. 4 (foot clearance); their arrays into data_dir if given."""
+    from semifoot_gen import figures_kneed as fk
+    from semifoot_gen import outputs
+
     written = []
-    for fn_data, fn_plot, stem in (("fig3_data", "plot_fig3", "fig3"), ("fig4_data", "plot_fig4", "fig4")):
-        d, p = getattr(kneed, fn_data, None), getattr(kneed, fn_plot, None)
-        if d is None:
-            continue
-        data = d()
-        if p is not None:
-            res = p(data, Path(out_dir) / stem)
-            written += [Path(x) for x in (res or [])]
+    for data_fn, arrays_fn, plot_fn, stem in ((fk.fig3_data, fk.fig3_arrays, fk.plot_fig3, "fig3"),
+                                             (fk.fig4_data, fk.fig4_arrays, fk.plot_fig4, "fig4")):
+        data = data_fn()
+        written += [Path(x) for x in plot_fn(data, Path(out_dir) / stem)]
+        if data_dir is not None:
+            written.append(outputs.save_npz(Path(data_dir) / f"{stem}.npz", arrays_fn(data), {**(meta or {}), "kind": stem}))
     return written
 
 
@@ -218,20 +215,15 @@ def all_figures(out, quick=False, progress=True) -> list[Path]:
     else:
         d6 = fig6_data(params)
     written += plot_fig6(d6, out, params)
-    try:
-        import semifoot_gen.gait  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        R = np.linspace(0.1, 0.5, 3) if quick else None
-        fam = gait_family_data(params, 0.015, R, progress=progress)
-        written += plot_gait_metrics(fam, out / "gait_vs_R")
-        k = _pick_gait(fam)
-        if k is not None:
-            traj = gait_trajectory_data(params.replace(R=float(fam["R"][k])), 0.015, fam["state"][k])
-            written += plot_stick(traj, out / "gait_stick")
-            written += plot_phase(traj, out / "gait_phase")
-    written += kneed_figures(out, quick=quick)
+    R = np.linspace(0.1, 0.5, 3) if quick else None
+    fam = gait_family_data(params, 0.015, R, progress=progress)
+    written += plot_gait_metrics(fam, out / "gait_vs_R")
+    k = _pick_gait(fam)
+    if k is not None:
+        traj = gait_trajectory_data(params.replace(R=float(fam["R"][k])), 0.015, fam["state"][k])
+        written += plot_stick(traj, out / "gait_stick")
+        written += plot_phase(traj, out / "gait_phase")
+    written += kneed_figures(out)
     return written
 
 

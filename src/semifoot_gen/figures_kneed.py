@@ -78,6 +78,26 @@ def fig4_data(m3=None, total: float = 5.0, R: float = R_FIG3, phi: float = PHI, 
     return dict(m3=m3s, total=total, R=R, phi=phi, rows=rows)
 
 
+def fig3_arrays(data: dict) -> dict:
+    """The arrays of :func:`fig3_data` for an .npz file (the gait as its state and metrics)."""
+    g = data["gait"]
+    keep = ("t", "theta", "points", "step", "phase", "clearance")
+    return {**{k: np.asarray(data[k]) for k in keep}, "gait_state": np.asarray(g.state), "gait_period": g.period,
+            "gait_speed": g.speed, "gait_alpha": g.alpha, "gait_multipliers": np.asarray(g.multipliers)}
+
+
+def fig4_arrays(data: dict) -> dict:
+    """The arrays of :func:`fig4_data` for an .npz file: one s_i / clearance_i pair per m3[i]."""
+    rows = data["rows"]
+    out = {"m3": np.asarray(data["m3"]), "converged": np.array([r["converged"] for r in rows]),
+           "min_clearance": np.array([r.get("min_clearance", np.nan) for r in rows]),
+           "scuffs": np.array([r.get("scuffs", -1) for r in rows])}
+    for i, r in enumerate(rows):
+        if r["converged"]:
+            out[f"s_{i}"], out[f"clearance_{i}"] = np.asarray(r["s"]), np.asarray(r["clearance"])
+    return out
+
+
 def _plt():
     import matplotlib
 

@@ -135,30 +135,3 @@ def heel_strike(params: KneedParams, theta, dtheta) -> HeelStrike:
         )
     tp, dtp, dE, lam = kneed_heel_strike_core(th, dth, params.heel_strike_params().vector())
     return HeelStrike(tp, dtp, float(dE), lam)
-
-
-# ------------------------------------------------------------------ Figs. 3 and 4 (figures_kneed.py)
-def fig3_data(*args, **kw):
-    """Data of Fig. 3 (see :func:`semifoot_gen.figures_kneed.fig3_data`)."""
-    from semifoot_gen.figures_kneed import fig3_data as f
-
-    return f(*args, **kw)
-
-
-def plot_fig3(data, stem):
-    from semifoot_gen.figures_kneed import plot_fig3 as f
-
-    return f(data, stem)
-
-
-def fig4_data(*args, **kw):
-    """Data of Fig. 4 (see :func:`semifoot_gen.figures_kneed.fig4_data`)."""
-    from semifoot_gen.figures_kneed import fig4_data as f
-
-    return f(*args, **kw)
-
-
-def plot_fig4(data, stem):
-    from semifoot_gen.figures_kneed import plot_fig4 as f
-
-    return f(data, stem)

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import claims, figures, outputs
+from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.params import CompassParams
 
 
@@ -40,25 +41,24 @@ def reproduce(out, quick=False, progress=True) -> Path:
         made.append((str(f.relative_to(out)), _describe(f.name)))
 
     # compass UVPDW gait
-    walking = claims._walking() is not None
-    if walking:
-        Rg = np.linspace(0.1, 0.5, 3) if quick else np.round(np.arange(0.0, 0.801, 0.02), 10)
-        fam = figures.gait_family_data(params, 0.015, Rg, progress=progress)
-        outputs.save_npz(out / "data" / "uvpdw_gaits_vs_R.npz", fam,
-                         {"params": outputs.params_record(params), "toolchain": tc, "kind": "uvpdw_gait_family", "phi": 0.015})
-        made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
-        for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
+    Rg = np.linspace(0.1, 0.5, 3) if quick else np.round(np.arange(0.0, 0.801, 0.02), 10)
+    fam = figures.gait_family_data(params, 0.015, Rg, progress=progress)
+    outputs.save_npz(out / "data" / "uvpdw_gaits_vs_R.npz", fam,
+                     {"params": outputs.params_record(params), "toolchain": tc, "kind": "uvpdw_gait_family", "phi": 0.015})
+    made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
+    for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
+        made.append((str(f.relative_to(out)), _describe(f.name)))
+    k = figures._pick_gait(fam)
+    if k is not None:
+        pk = params.replace(R=float(fam["R"][k]))
+        traj = figures.gait_trajectory_data(pk, 0.015, fam["state"][k])
+        outputs.save_npz(out / "data" / "uvpdw_trajectory.npz", traj,
+                         {"params": outputs.params_record(pk), "toolchain": tc, "kind": "uvpdw_trajectory", "phi": 0.015})
+        made.append(("data/uvpdw_trajectory.npz", f"four steps of the UVPDW gait at R = {pk.R:g} m"))
+        for f in figures.plot_stick(traj, out / "figures" / "gait_stick") + figures.plot_phase(traj, out / "figures" / "gait_phase"):
             made.append((str(f.relative_to(out)), _describe(f.name)))
-        k = figures._pick_gait(fam)
-        if k is not None:
-            pk = params.replace(R=float(fam["R"][k]))
-            traj = figures.gait_trajectory_data(pk, 0.015, fam["state"][k])
-            outputs.save_npz(out / "data" / "uvpdw_trajectory.npz", traj,
-                             {"params": outputs.params_record(pk), "toolchain": tc, "kind": "uvpdw_trajectory", "phi": 0.015})
-            made.append(("data/uvpdw_trajectory.npz", f"four steps of the UVPDW gait at R = {pk.R:g} m"))
-            for f in figures.plot_stick(traj, out / "figures" / "gait_stick") + figures.plot_phase(traj, out / "figures" / "gait_phase"):
-                made.append((str(f.relative_to(out)), _describe(f.name)))
-    for f in figures.kneed_figures(out / "figures", quick=quick):
+    kmeta = {"params": outputs.params_record(KneedParams(R=0.4)), "toolchain": tc, "phi": 0.015}
+    for f in figures.kneed_figures(out / "figures", out / "data", kmeta):
         made.append((str(Path(f).resolve().relative_to(out.resolve())), _describe(Path(f).name)))
 
     # claims
@@ -67,7 +67,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 
     index = out / "README.md"
-    index.write_text(_index(report, made, tc, quick, walking))
+    index.write_text(_index(report, made, tc, quick))
     if progress:
         print(f"paper: {len(made)} files in {time.perf_counter() - t0:.1f} s; {claims.summary_line(report)}")
     return index
@@ -82,14 +82,16 @@ _DESCR = {
     "gait_phase": "compass UVPDW: phase portrait",
     "fig3": "Fig. 3: kneed UVPDW stick diagram (phi = 0.015 rad, R = 0.4 m)",
     "fig4": "Fig. 4: foot clearance for nine values of m3",
+    "fig3.npz": "Fig. 3 data: the kneed gait (state, period, speed, multipliers) and three steps of it",
+    "fig4.npz": "Fig. 4 data: per m3, time / period s_i and clearance_i [m]; min clearance, scuffs",
 }
 
 
 def _describe(name):
-    return _DESCR.get(Path(name).stem, "")
+    return _DESCR.get(Path(name).name, _DESCR.get(Path(name).stem, ""))
 
 
-def _index(report, made, tc, quick, walking) -> str:
+def _index(report, made, tc, quick) -> str:
     lines = ["# semifoot paper: output", "",
              "Asano & Luo, *The Effect of Semicircular Feet on Energy Dissipation by Heel-strike in Dynamic Biped Locomotion*, "
              "reproduced by semifoot_gen " + tc["semifoot_gen"] + (" (quick run: coarse grids)" if quick else "") + ".",
@@ -102,6 +104,4 @@ def _index(report, made, tc, quick, walking) -> str:
         lines.append(f"| {c['id']} | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
     lines += ["", "## Files", "", "| file | what |", "|---|---|"]
     lines += [f"| [{f}]({f}) | {d} |" for f, d in made]
-    if not walking:
-        lines += ["", "The walking code (issue 3) is not in this install: gait figures and walking claims are missing."]
     return "\n".join(lines) + "\n"

@@ -64,6 +64,19 @@ class SpeedDecomposition:
         """(v_collision - v0) / (v_full - v0); NaN where the full gain is 0 (R = R_ref)."""
         return self._share(self.speed_collision)
 
+    @property
+    def collision_part(self) -> np.ndarray:
+        """Collision part of the speed gain v_full - v0 [m/s], averaged over both orders of switching
+        the two effects on (a two-player Shapley split): [(v_coll - v0) + (v_full - v_stance)] / 2."""
+        v0 = self.speed_base
+        return 0.5 * ((self.speed_collision - v0) + (self.speed_full - self.speed_stance))
+
+    @property
+    def stance_part(self) -> np.ndarray:
+        """Stance part of the gain, [(v_stance - v0) + (v_full - v_coll)] / 2; with collision_part it sums to the gain."""
+        v0 = self.speed_base
+        return 0.5 * ((self.speed_stance - v0) + (self.speed_full - self.speed_collision))
+
     def table(self) -> str:
         rows = [f"{'R [m]':>6} {'v_full':>8} {'v_stance':>9} {'v_coll':>8} {'share_st':>9} {'share_col':>9}"
                 f" {'loss%full':>9} {'loss%st':>8} {'loss%col':>8}"]
