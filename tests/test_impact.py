@@ -262,3 +262,10 @@ def test_bad_input_is_a_clear_error(table1, call, msg):
 def test_non_params_argument():
     with pytest.raises(TypeError, match="CompassParams"):
         impact_matrix({"R": 0.1}, 0.2)
+
+
+def test_sv_sweep_checks_R_against_the_model():
+    from semifoot_gen import KneedParams, ParameterError
+
+    with pytest.raises(ParameterError, match="R=0.6 must lie in"):
+        sv_sweep(KneedParams(), R=[0.1, 0.6], alpha=[0.2])

@@ -217,6 +217,8 @@ def sv_sweep(params, R, alpha):
     al = np.ascontiguousarray(_checks.angles(alpha, "alpha", 0.0, HALF_PI), dtype=np.float64)
     if Rs.ndim != 1 or al.ndim != 1:
         raise InputError(f"R and alpha must be 1-D arrays; got shapes {Rs.shape} and {al.shape}")
+    if Rs.size:
+        params.replace(R=float(Rs.max()))  # the model's own range (the kneed foot must fit on the shank)
     s1 = np.empty((Rs.size, al.size))
     s2 = np.empty_like(s1)
     _sv_grid(Rs, al, hp.vector(), s1, s2)
