@@ -80,10 +80,6 @@ def test_report_files(tmp_path):
     assert "Fig. 6" in text and "**fails**" in text and "**holds**" in text
 
 
-walking = pytest.mark.skipif(claims._walking() is None, reason="issue 3's walking code is not installed")
-
-
-@walking
 def test_uvpdw_needs_R_verdict_moves_with_phi():
     # phi = 0.015: no stable gait at R = 0 on this grid, one at R = 0.2 -> holds
     c = claims.check_uvpdw_needs_R(CompassParams(), phis=(0.015,), R_values=np.array([0.0, 0.1, 0.2]))
@@ -97,7 +93,6 @@ def test_uvpdw_needs_R_verdict_moves_with_phi():
     assert run["status"] == "walked" and run["deviation"] < 1e-6
 
 
-@walking
 def test_rterm_verdict_moves_with_threshold():
     kw = dict(params=CompassParams(), R_values=np.array([0.2, 0.3]))
     c = claims.check_rterm_small(threshold=0.05, **kw)
@@ -110,7 +105,6 @@ def test_rterm_verdict_moves_with_threshold():
     assert claims.check_rterm_small(threshold=tiny, **kw)["verdict"] == "fails"
 
 
-@walking
 def test_speed_split_is_exact_and_verdict_moves():
     c = claims.check_speed_rises_with_R(CompassParams(), R_values=np.array([0.2, 0.3]), holds_share=0.9)
     rows = [r for r in c["evidence"]["split"]["rows"] if "gain" in r]

@@ -3,8 +3,8 @@
 Every claim is a function ``check_<id>(...)`` that takes the parameters and
 grid it needs, computes the numbers and returns a :func:`claim` record whose
 verdict follows from those numbers alone (``holds``, ``qualified`` or
-``fails``; ``unavailable`` only when the code a check needs is missing from
-the install, ``error`` when the check itself crashed).  Change an input and
+``fails``; ``unavailable`` when the search found no gait to check on,
+``error`` when the check itself crashed).  Change an input and
 the verdict moves: the tests do exactly that.
 
 :func:`run_all` runs every check on the report's default inputs;
@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import printed
+from semifoot_gen.controllers import UVPDW
+from semifoot_gen.gait import find_gait
 from semifoot_gen.impact import (
     closed_form_alpha0,
     closed_form_R_eq_l,
@@ -34,6 +36,7 @@ from semifoot_gen.impact import (
 from semifoot_gen.errors import InputError
 from semifoot_gen.outputs import dumps, params_record
 from semifoot_gen.params import CompassParams
+from semifoot_gen.walking import simulate
 
 VERDICTS = ("holds", "qualified", "fails", "unavailable", "error")
 
@@ -413,31 +416,13 @@ def check_N_psd(params=None, R=None, alpha=None) -> dict:
 
 
 # ------------------------------------------------------------------ walking (issue 3)
-def _walking():
-    """The issue-3 API (find_gait, simulate, UVPDW) as a namespace, or None when it is not in this install."""
-    from types import SimpleNamespace
-
-    try:
-        from semifoot_gen.controllers import UVPDW, Passive
-        from semifoot_gen.gait import find_gait
-        from semifoot_gen.walking import simulate
-    except ImportError:
-        return None
-    return SimpleNamespace(UVPDW=UVPDW, Passive=Passive, find_gait=find_gait, simulate=simulate)
-
-
-def _unavailable(id, statement, check, what):
-    return claim(id, statement, "unavailable", check, {"summary": f"needs {what}, which this install does not provide"}, {})
-
-
 def find_gait_robust(params, phi, guesses=(), impact_params=None):
     """find_gait from each guess in turn (Gait or state), then from the default guesses; a Gait or None."""
-    W = _walking()
-    ctrl = W.UVPDW(phi=phi)
+    ctrl = UVPDW(phi=phi)
     kw = {} if impact_params is None else {"impact_params": impact_params}
     for gs in [g for g in guesses if g is not None] + [None]:
         try:
-            g = W.find_gait(params, ctrl, guess=gs, **kw)
+            g = find_gait(params, ctrl, guess=gs, **kw)
         except Exception:  # noqa: BLE001  (a failed search is a data point: no gait here)
             continue
         if g.converged:
@@ -471,9 +456,6 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
     sid = "rterm_of_dXg_small"
     statement = ("\"the first term [R dtheta_1 (1 - cos theta_1)] is almost 0 if theta_1 is sufficiently small. This implies that the "
                  "foot radius R does not directly affect the walking speed during the stance phase\" (Sec. II-B, eq. 6)")
-    W = _walking()
-    if W is None:
-        return _unavailable(sid, statement, "R-term along gaits", "issue 3's find_gait/simulate")
     params = params or CompassParams()
     R_values = np.linspace(0.1, 0.9, 9) if R_values is None else np.asarray(R_values, float)
     gaits = gait_family(params, phi, R_values)
@@ -486,8 +468,8 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
         th1_0, th1_1 = float(np.asarray(g.state)[0]), float(g.alpha)
         # exact integral of the R-term over the stance phase: R (theta1 - sin theta1) from theta1+ to theta1- = alpha
         dx_R = p.R * ((th1_1 - math.sin(th1_1)) - (th1_0 - math.sin(th1_0)))
-        tr = W.simulate(p, W.UVPDW(phi=phi), np.asarray(g.state), steps=1)
-        t, th, dth = _traj_arrays(tr)
+        tr = simulate(p, UVPDW(phi=phi), np.asarray(g.state), steps=1)
+        t, th, dth = tr.t, tr.theta, tr.dtheta
         keep = np.asarray(tr.step) == 0
         t, th, dth = t[keep], th[keep], dth[keep]
         rterm = p.R * dth[:, 0] * (1 - np.cos(th[:, 0]))
@@ -524,16 +506,6 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
 def _trapezoid(y, x):
     y, x = np.asarray(y, float), np.asarray(x, float)
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
-
-
-def _traj_arrays(tr):
-    """(t, theta, dtheta) of a trajectory returned by simulate (issue 3)."""
-    for obj in (tr, getattr(tr, "trajectory", None)):
-        if obj is not None and hasattr(obj, "t"):
-            th = np.asarray(getattr(obj, "theta"))
-            dth = np.asarray(getattr(obj, "dtheta"))
-            return np.asarray(obj.t), th, dth
-    raise TypeError(f"cannot read t, theta, dtheta from {type(tr).__name__}")
 
 
 def speed_split(params, phi, R_ref, R_values, progress=False):
@@ -578,9 +550,6 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
     sid = "speed_rises_with_R"
     statement = ("\"increasing walking speed is achieved not by the rolling effect during stance phase but by the effect of reducing "
                  "mechanical energy dissipation by heelstrike\" (Abstract; Sec. II-B after eq. 6)")
-    W = _walking()
-    if W is None:
-        return _unavailable(sid, statement, "speed over R", "issue 3's find_gait")
     params = params or CompassParams()
     R_values = np.round(np.arange(0.0, 0.701, 0.05), 10) if R_values is None else np.asarray(R_values, float)
     gaits = gait_family(params, phi, R_values)
@@ -593,7 +562,7 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
         row = {"R": float(r), "gait": True, "stable": _stable(g), "speed": float(g.speed), "period": float(g.period),
                "step_length": float(g.step_length), "alpha": float(g.alpha), "energy_loss": float(g.energy_loss)}
         try:  # fraction of the pre-impact kinetic energy that the heel-strike removes
-            tr = W.simulate(p, W.UVPDW(phi=phi), np.asarray(g.state), steps=1)
+            tr = simulate(p, UVPDW(phi=phi), np.asarray(g.state), steps=1)
             w = np.asarray(tr.impacts.dtheta_minus[0], float)
             th = np.asarray(tr.impacts.theta_minus[0], float)
             from semifoot_gen.dynamics import mass_matrix
@@ -664,8 +633,7 @@ def smallest_stable_R(params, phi, R_values, refine_step=0.005):
 
 def _perturbed_run(params, phi, gait, steps=60, delta=(0.002, -0.002, 0.01, -0.01)):
     """Simulate from the gait's state plus delta: does the walker return to the gait?"""
-    W = _walking()
-    tr = W.simulate(params, W.UVPDW(phi=phi), np.asarray(gait.state) + np.asarray(delta), steps=steps, check=False)
+    tr = simulate(params, UVPDW(phi=phi), np.asarray(gait.state) + np.asarray(delta), steps=steps, check=False)
     al = np.asarray(tr.impacts.theta_minus)
     a_last = float(0.5 * (al[-1, 0] - al[-1, 1])) if al.size else float("nan")
     return {"perturbation": list(delta), "steps": steps, "status": tr.status, "steps_walked": int(tr.steps),
@@ -677,16 +645,13 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
     sid = "uvpdw_needs_R"
     statement = ("\"VPDW on level ground is impossible by hip-joint actuation only, whereas in the case with semicircular feet it "
                  "becomes possible because the rolling effect dramatically increases the stable domain\" (Sec. II-B, eq. 4)")
-    W = _walking()
-    if W is None:
-        return _unavailable(sid, statement, "stable UVPDW gaits over R", "issue 3's find_gait")
     params = params or CompassParams()
     R_values = np.round(np.arange(0.0, 0.501, 0.05), 10) if R_values is None else np.asarray(R_values, float)
     rows = []
     for phi in phis:
         row = smallest_stable_R(params, phi, R_values)
         if R_values[0] == 0.0:
-            g0 = W.find_gait(params.replace(R=0.0), W.UVPDW(phi=phi))
+            g0 = find_gait(params.replace(R=0.0), UVPDW(phi=phi))
             row["R0_search"] = {"converged": bool(g0.converged), "status": g0.status,
                                 "stable": _stable(g0), "reason": g0.reason}
         rows.append(row)

@@ -242,15 +242,7 @@ def gait_record(gait) -> dict:
     return rec
 
 
-def _walking_api(what):
-    try:
-        from semifoot_gen import controllers, gait  # noqa: F401  (issue 3)
-    except ImportError as exc:
-        raise CLIError(f"{what} needs the walking code of issue 3 (semifoot_gen.gait), which this install lacks: {exc}") from None
-
-
 def cmd_gait(args) -> int:
-    _walking_api("semifoot gait")
     from semifoot_gen.gait import find_gait
 
     params = build_params(args.model, args.params, args.sets)
@@ -277,42 +269,15 @@ def cmd_gait(args) -> int:
 
 
 def gait_map_data(params, R, phi, progress=True) -> dict:
-    """UVPDW gaits on R x phi (rows R): exists, stable, max |multiplier|, speed [m/s], |dE_hs| per step [J], alpha, period.
+    """UVPDW gaits on R x phi (rows R, in parallel over the cores: gaitmap.gait_map) as plain arrays."""
+    from semifoot_gen.gaitmap import gait_map
 
-    Uses issue 3's parallel ``gaitmap.gait_map`` when it exists; otherwise continues
-    each phi column in R (claims.gait_family), serially.
-    """
-    from tqdm import tqdm
-
-    try:
-        from semifoot_gen.gaitmap import gait_map as fn  # issue 3: rows in parallel over the cores
-    except ImportError:
-        fn = None
-    if fn is not None:
-        res = fn(params, R, phi, progress=progress)
-        arrays = res.as_arrays() if hasattr(res, "as_arrays") else dict(res)
-        arrays.pop("seconds", None)  # wall time: not part of the (deterministic) data
-        return {k: np.asarray(v) for k, v in arrays.items()}
-    from semifoot_gen.claims import gait_family
-
-    keys = ("speed", "energy_loss", "alpha", "period", "max_abs_multiplier")
-    out = {k: np.full((R.size, phi.size), np.nan) for k in keys}
-    out["exists"] = np.zeros((R.size, phi.size), bool)
-    for j, ph in enumerate(tqdm(phi, desc="gait map (phi columns)", disable=None if progress else True)):
-        for i, g in enumerate(gait_family(params, float(ph), R)):
-            if g is None:
-                continue
-            out["exists"][i, j] = True
-            for k in keys[:-1]:
-                out[k][i, j] = float(getattr(g, k))
-            out["max_abs_multiplier"][i, j] = float(np.max(np.abs(g.multipliers)))
-    out["stable"] = out["exists"] & (np.nan_to_num(out["max_abs_multiplier"], nan=np.inf) < 1.0)
-    out["R"], out["phi"] = R, phi
-    return out
+    arrays = gait_map(params, R, phi, progress=progress).as_arrays()
+    arrays.pop("seconds", None)  # wall time: not part of the (deterministic) data
+    return {k: np.asarray(v) for k, v in arrays.items()}
 
 
 def cmd_gait_map(args) -> int:
-    _walking_api("semifoot gait-map")
     params = build_params(args.model, args.params, args.sets, fixed=("R",))
     R = parse_range(args.R, "R")
     phi = parse_range(args.phi, "phi")
