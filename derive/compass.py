@@ -18,6 +18,8 @@ c_alpha = sp.Symbol("c_alpha", real=True)  # cos(alpha): the impact blocks depen
 
 TH = sp.Matrix([th1, th2])
 DTH = sp.Matrix([dth1, dth2])
+ddth1, ddth2 = sp.symbols("ddth1 ddth2", real=True)
+DDTH = sp.Matrix([ddth1, ddth2])
 PARAMS = [mH, m, l, a, R, g, gamma, I]
 b = l - a
 M_TOTAL = mH + 2 * m
@@ -76,7 +78,24 @@ def lagrangian_terms():
     E = (DTH.T * M * DTH)[0] / 2 + V
     Xg = sum(mi * p[0] for mi, p in masses) / M_TOTAL
     dXg = sp.Matrix([Xg]).jacobian(TH) * DTH
-    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg[0], points=P)
+    F = contact_force(masses, TH, DTH, DDTH, g)
+    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg[0], points=P, contact_force=F)
+
+
+def contact_force(masses, q, dq, ddq, grav):
+    """Ground reaction on the stance foot [N]: [along the slope (downhill), along its normal].
+
+    Newton for the whole robot, whose only external forces are gravity and the
+    contact force: F = sum_i m_i (a_i + grav z-hat), a_i = J_i ddq + (dJ_i/dt) dq.
+    A gait is realisable only while F_n > 0 and |F_t| / F_n stays below the
+    friction coefficient.
+    """
+    F = sp.zeros(2, 1)
+    for mi, r in masses:
+        J = r.jacobian(q)
+        a = J * ddq + (J * dq).jacobian(q) * dq
+        F += mi * (a + sp.Matrix([0, grav]))
+    return sp.Matrix([(T_DIR.T * F)[0], (N_DIR.T * F)[0]]).applyfunc(sp.expand)
 
 
 def swing_clearance():
@@ -209,6 +228,7 @@ def kernels():
 
     th = Arg("th", [th1, th2], "rad: stance angle, swing angle")
     dth = Arg("dth", [dth1, dth2], "rad/s")
+    ddth = Arg("ddth", [ddth1, ddth2], "rad/s^2")
     p = Arg("p", PARAMS, "kg, kg, m, m, m, m/s^2, rad, kg m^2")
     al = Arg("alpha", alpha, "rad, half inter-leg angle at heel-strike (eq. 19)")
     ca = Arg("c_alpha", c_alpha, "cos(alpha), alpha the half inter-leg angle at heel-strike (eq. 19)")
@@ -240,6 +260,12 @@ def kernels():
             "Positions [m] (rows: stance foot centre, hip, stance-leg mass, swing-leg mass, swing foot centre; columns X, Z).",
             [th, p],
             pts,
+        ),
+        Kernel(
+            "contact_force",
+            "Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].",
+            [th, dth, ddth, p],
+            L["contact_force"],
         ),
         Kernel(
             "swing_clearance",

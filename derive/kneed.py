@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.compass import N_DIR, T_DIR, _vel, unit
+from derive.compass import N_DIR, T_DIR, _vel, contact_force, unit
 
 th1, th2, th3 = sp.symbols("th1 th2 th3", real=True)
 dth1, dth2, dth3 = sp.symbols("dth1 dth2 dth3", real=True)
@@ -33,6 +33,7 @@ l2, l3, a1, b2, b3, R, g, gamma, I1 = sp.symbols("l2 l3 a1 b2 b3 R g gamma I1", 
 
 TH = sp.Matrix([th1, th2, th3])
 DTH = sp.Matrix([dth1, dth2, dth3])
+DDTH = sp.Matrix(sp.symbols("ddth1 ddth2 ddth3", real=True))
 PARAMS = [mH, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]
 PARAM_UNITS = "kg, kg, kg, kg, m, m, m, m, m, m, m/s^2, rad, kg m^2"
 l1 = l2 + l3
@@ -152,6 +153,7 @@ def kernels():
 
     th = Arg("th", [th1, th2, th3], "rad: stance leg, swing thigh, swing shank")
     dth = Arg("dth", [dth1, dth2, dth3], "rad/s")
+    ddth = Arg("ddth", list(DDTH), "rad/s^2")
     p = Arg("p", PARAMS, PARAM_UNITS)
 
     L = lagrangian_terms()
@@ -173,6 +175,12 @@ def kernels():
         Kernel("com_x", "CoM X-position X_g [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
         Kernel("com_x_dot", "CoM X-velocity dX_g/dt [m/s] (eq. 4 uses it for UVPDW).", [th, dth, p], L["dXg"]),
         Kernel("points", f"Positions [m] (rows: {rows}; columns X, Z).", [th, p], pts),
+        Kernel(
+            "contact_force",
+            "Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].",
+            [th, dth, ddth, p],
+            contact_force(_masses(P), TH, DTH, DDTH, g),
+        ),
         Kernel(
             "swing_clearance",
             "Height [m] of the lowest point of the swing sole (foot circle on the shank) over the slope.",

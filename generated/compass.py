@@ -264,6 +264,72 @@ def points(th, p, out):
     out[4, 1] = -t15*t8 - t16
 
 
+# Total ops: 214
+@nb.njit(cache=True, nogil=True)
+def contact_force(th, dth, ddth, p, out):
+    """Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].
+
+    Arguments, in order:
+      th: float64[2] = [th1, th2]  (rad: stance angle, swing angle)
+      dth: float64[2] = [dth1, dth2]  (rad/s)
+      ddth: float64[2] = [ddth1, ddth2]  (rad/s^2)
+      p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
+      out: float64[2], filled in place
+    """
+    th1 = th[0]
+    th2 = th[1]
+    dth1 = dth[0]
+    dth2 = dth[1]
+    ddth1 = ddth[0]
+    ddth2 = ddth[1]
+    mH = p[0]
+    m = p[1]
+    l = p[2]
+    a = p[3]
+    R = p[4]
+    g = p[5]
+    gamma = p[6]
+    t0 = math.sin(gamma)
+    t1 = 2.0*m
+    t2 = (t0*t0)
+    t3 = R*ddth1
+    t4 = mH*t3
+    t5 = math.cos(gamma)
+    t6 = (t5*t5)
+    t7 = a*m
+    t8 = t0*t7
+    t9 = math.sin(th1)
+    t10 = ddth1*t9
+    t11 = math.cos(th1)
+    t12 = ddth1*t11
+    t13 = t5*t7
+    t14 = math.sin(th2)
+    t15 = ddth2*t14
+    t16 = math.cos(th2)
+    t17 = ddth2*t16
+    t18 = l*m
+    t19 = t0*t10
+    t20 = t18*t5
+    t21 = l*mH
+    t22 = mH*t5
+    t23 = l*t22
+    t24 = t1*t3
+    t25 = t11*t24
+    t26 = t0*t4
+    t27 = t0*t18
+    t28 = (dth1*dth1)
+    t29 = t28*t9
+    t30 = R*t29
+    t31 = t11*t28
+    t32 = (dth2*dth2)
+    t33 = t16*t32
+    t34 = t0*t31
+    t35 = t14*t32
+    t36 = R*t34
+    out[0] = -g*mH*t0 - g*t0*t1 - mH*t36 - t0*t24*t9 + t1*t30*t5 - t1*t36 + t10*t8 - t11*t4*t5 + t12*t13 + t12*t20 + t12*t23 + t13*t17 - t13*t29 - t13*t35 - t15*t27 + t15*t8 - t17*t20 + t18*t19 + t18*t34 + t19*t21 + t2*t24 + t2*t4 - t20*t29 + t20*t35 + t21*t34 + t22*t30 - t23*t29 + t24*t6 - t25*t5 - t26*t9 - t27*t33 + t31*t8 + t33*t8 + t4*t6
+    out[1] = 2.0*R*ddth1*m*t5*t9 + R*ddth1*mH*t5*t9 + 2.0*R*m*t0*t28*t9 + 2.0*R*m*t11*t28*t5 + R*mH*t0*t28*t9 + R*mH*t11*t28*t5 + a*ddth1*m*t0*t11 + a*ddth2*m*t0*t16 + ddth1*l*m*t0*t11 + ddth1*l*mH*t0*t11 + ddth2*l*m*t14*t5 + 2.0*g*m*t5 + g*mH*t5 + l*m*t0*t14*t32 + l*m*t16*t32*t5 - t0*t21*t29 - t0*t25 - t10*t13 - t10*t20 - t10*t23 - t11*t26 - t13*t15 - t13*t31 - t13*t33 - t17*t27 - t20*t31 - t23*t31 - t27*t29 - t29*t8 - t35*t8
+
+
 # Total ops: 11
 @nb.njit(cache=True, nogil=True)
 def swing_clearance(th, p):

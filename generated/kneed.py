@@ -373,6 +373,120 @@ def points(th, p, out):
     out[7, 1] = t10 + t17*t9
 
 
+# Total ops: 334
+@nb.njit(cache=True, nogil=True)
+def contact_force(th, dth, ddth, p, out):
+    """Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].
+
+    Arguments, in order:
+      th: float64[3] = [th1, th2, th3]  (rad: stance leg, swing thigh, swing shank)
+      dth: float64[3] = [dth1, dth2, dth3]  (rad/s)
+      ddth: float64[3] = [ddth1, ddth2, ddth3]  (rad/s^2)
+      p: float64[13] = [mH, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]  (kg, kg, kg, kg, m, m, m, m, m, m, m/s^2, rad, kg m^2)
+      out: float64[2], filled in place
+    """
+    th1 = th[0]
+    th2 = th[1]
+    th3 = th[2]
+    dth1 = dth[0]
+    dth2 = dth[1]
+    dth3 = dth[2]
+    ddth1 = ddth[0]
+    ddth2 = ddth[1]
+    ddth3 = ddth[2]
+    mH = p[0]
+    m1 = p[1]
+    m2 = p[2]
+    m3 = p[3]
+    l2 = p[4]
+    l3 = p[5]
+    a1 = p[6]
+    b2 = p[7]
+    b3 = p[8]
+    R = p[9]
+    g = p[10]
+    gamma = p[11]
+    t0 = math.sin(gamma)
+    t1 = g*t0
+    t2 = (t0*t0)
+    t3 = R*ddth1
+    t4 = m1*t3
+    t5 = math.cos(gamma)
+    t6 = (t5*t5)
+    t7 = m2*t3
+    t8 = m3*t3
+    t9 = mH*t3
+    t10 = m1*t0
+    t11 = math.sin(th1)
+    t12 = a1*ddth1
+    t13 = t11*t12
+    t14 = math.cos(th1)
+    t15 = m1*t5
+    t16 = t14*t15
+    t17 = ddth1*l2
+    t18 = t0*t11
+    t19 = t17*t18
+    t20 = m2*t5
+    t21 = t14*t20
+    t22 = m3*t5
+    t23 = t14*t17
+    t24 = mH*t5
+    t25 = ddth1*l3
+    t26 = t18*t25
+    t27 = t14*t25
+    t28 = t14*t5
+    t29 = math.sin(th2)
+    t30 = ddth2*t29
+    t31 = m2*t0
+    t32 = b2*t31
+    t33 = b2*t20
+    t34 = math.cos(th2)
+    t35 = ddth2*t34
+    t36 = math.sin(th3)
+    t37 = m3*t0
+    t38 = b3*t37
+    t39 = t36*t38
+    t40 = math.cos(th3)
+    t41 = b3*t22
+    t42 = t40*t41
+    t43 = l2*t37
+    t44 = l2*t22
+    t45 = (dth1*dth1)
+    t46 = R*t45
+    t47 = t11*t46
+    t48 = t47*t5
+    t49 = t14*t45
+    t50 = a1*t10
+    t51 = (dth2*dth2)
+    t52 = t29*t51
+    t53 = (dth3*dth3)
+    t54 = t36*t41
+    t55 = t0*t49
+    t56 = l2*m2
+    t57 = l2*t55
+    t58 = l3*t55
+    t59 = t14*t46
+    t60 = t0*t59
+    t61 = t11*t45
+    t62 = t34*t51
+    t63 = t38*t40
+    t64 = l2*t61
+    t65 = l3*t61
+    t66 = g*t5
+    t67 = t11*t5
+    t68 = mH*t0
+    t69 = t0*t14
+    t70 = t11*t17
+    t71 = t11*t25
+    t72 = t18*t45
+    t73 = l2*t49
+    t74 = l2*t72
+    t75 = l3*t72
+    t76 = l3*t49
+    out[0] = -a1*t15*t61 - ddth3*t39 - ddth3*t42 - m1*t1 - m2*t1 + m2*t19 + m2*t26 + m2*t48 + m2*t58 - m2*t60 - m3*t1 + m3*t19 + m3*t26 + m3*t48 + m3*t57 + m3*t58 - m3*t60 - mH*t1 + mH*t19 + mH*t26 + mH*t48 + mH*t57 + mH*t58 - mH*t60 + t10*t13 - t10*t59 + t12*t16 + t15*t47 + t17*t21 - t18*t4 - t18*t7 - t18*t8 - t18*t9 + t2*t4 + t2*t7 + t2*t8 + t2*t9 - t20*t64 - t20*t65 + t21*t25 + t22*t23 + t22*t27 - t22*t65 + t23*t24 + t24*t27 - t24*t64 - t24*t65 - t28*t4 - t28*t7 - t28*t8 - t28*t9 - t30*t32 - t30*t43 - t32*t62 - t33*t35 + t33*t52 - t35*t44 + t4*t6 - t43*t62 + t44*t52 - t44*t61 + t49*t50 + t53*t54 - t53*t63 + t55*t56 + t6*t7 + t6*t8 + t6*t9
+    out[1] = -a1*t16*t45 + ddth3*t54 - ddth3*t63 + m1*t66 + m2*t66 - m2*t75 + m3*t66 - m3*t74 - m3*t75 + mH*t66 - mH*t74 - mH*t75 + t10*t12*t14 + t10*t47 - t13*t15 + t16*t46 - t20*t70 - t20*t71 - t20*t73 - t20*t76 + t21*t46 + t22*t59 - t22*t70 - t22*t71 - t22*t76 + t23*t31 + t23*t37 + t23*t68 + t24*t59 - t24*t70 - t24*t71 - t24*t73 - t24*t76 + t27*t31 + t27*t37 + t27*t68 + t30*t33 + t30*t44 + t31*t47 - t32*t35 + t32*t52 + t33*t62 - t35*t43 + t37*t47 + t39*t53 + t4*t67 - t4*t69 + t42*t53 + t43*t52 - t44*t49 + t44*t62 + t47*t68 - t50*t61 - t56*t72 + t67*t7 + t67*t8 + t67*t9 - t69*t7 - t69*t8 - t69*t9
+
+
 # Total ops: 17
 @nb.njit(cache=True, nogil=True)
 def swing_clearance(th, p):

@@ -104,3 +104,40 @@ def test_batched_rows_equal_single_calls(table1):
 def test_bad_state_is_a_clear_error(table1, theta, msg):
     with pytest.raises(InputError, match=msg):
         energy(table1, theta, [0.0, 0.0])
+
+
+def test_contact_force_at_rest_is_the_weight():
+    """Standing still on a slope gamma: F = M g, split into -M g sin(gamma) along and M g cos(gamma) normal."""
+    from semifoot_gen import contact_force
+
+    p = CompassParams(R=0.3, gamma=0.1)
+    F = contact_force(p, [0.05, -0.1], [0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_allclose(F, [-p.M * p.g * np.sin(p.gamma), p.M * p.g * np.cos(p.gamma)], rtol=1e-13)
+
+
+@given(compass_params(), st.integers(0, 10**6))
+def test_contact_force_is_newton_on_the_mass_points(p, seed):
+    """F = M (a_com + g z), a_com by central differences of the `points` kernel along theta(t) = th + dth t + ddth t^2 / 2."""
+    from semifoot_gen import contact_force, points
+
+    r = np.random.default_rng(seed)
+    th, dth, ddth = r.uniform(-0.5, 0.5, 2), r.uniform(-2, 2, 2), r.uniform(-5, 5, 2)
+    h = 1e-4
+
+    def com(t):
+        P = points(p, th + dth * t + 0.5 * ddth * t * t)
+        return (p.m_H * P[1] + p.m * P[2] + p.m * P[3]) / p.M
+
+    a = (com(h) - 2 * com(0.0) + com(-h)) / h**2
+    F = p.M * (a + np.array([0.0, p.g]))
+    t_dir, n_dir = np.array([np.cos(p.gamma), -np.sin(p.gamma)]), np.array([np.sin(p.gamma), np.cos(p.gamma)])
+    scale = p.M * (p.g + 50 * p.l)
+    np.testing.assert_allclose(contact_force(p, th, dth, ddth), [F @ t_dir, F @ n_dir], atol=1e-5 * scale)
+
+
+def test_acceleration_solves_eq_1(table1):
+    from semifoot_gen import acceleration
+
+    th, dth = np.array([0.2, -0.3]), np.array([1.0, 0.4])
+    dd = acceleration(table1, th, dth, 2.0)
+    np.testing.assert_allclose(mass_matrix(table1, th) @ dd + bias(table1, th, dth), [2.0, -2.0], atol=1e-12)

@@ -256,3 +256,45 @@ def test_speed_decomposition_split_models():
     assert d.frac_collision[1] < d.frac_base
     with pytest.raises(InputError, match="no base gait"):
         speed_decomposition(CompassParams(), UVPDW(phi=0.02), [0.3])
+
+
+def test_contact_check_of_the_point_foot_compass_gait():
+    """Goswami's passive gait (R = 0, 3 deg): the stance foot is pressed down all along and the
+    landing impulse pushes; standing still the normal force would be the weight M g cos(gamma)."""
+    import math
+
+    from semifoot_gen import CompassParams, Passive, contact_check, find_gait
+
+    p = CompassParams(gamma=math.radians(3))
+    c = contact_check(p, Passive(), find_gait(p, Passive()))
+    assert c.ok
+    assert 0 < c.min_normal_force < p.M * p.g * math.cos(p.gamma)  # the stance leg vaults: less than the weight
+    assert c.normal_impulse > 0 and c.max_friction_ratio < 1.0
+
+
+def test_ground_impulse_is_the_momentum_change():
+    """The normal ground impulse at heel-strike equals the jump of the robot's linear momentum
+    normal to the slope (nothing else acts impulsively), computed from the points kernel."""
+    import math
+
+    from semifoot_gen import CompassParams, Passive, find_gait, simulate
+    from semifoot_gen.dynamics import points
+
+    p = CompassParams(R=0.2, gamma=math.radians(3))
+    g = find_gait(p, Passive())
+    tr = simulate(p, Passive(), g.state, steps=1)
+    imp = tr.impacts
+
+    def momentum(th, dth, h=1e-6):
+        def com(t):
+            P = points(p, th + dth * t)
+            return (p.m_H * P[1] + p.m * P[2] + p.m * P[3])
+        return (com(h) - com(-h)) / (2 * h)
+
+    th_m, dth_m = imp.theta_minus[0], imp.dtheta_minus[0]
+    P_before = momentum(th_m, dth_m)
+    # after the swap the old swing leg rolls: `points` places it at its own rolling origin, a
+    # translation of the same robot, which leaves velocities unchanged
+    P_after = momentum(th_m[::-1], imp.dtheta_plus[0])
+    n_dir = np.array([math.sin(p.gamma), math.cos(p.gamma)])
+    assert imp.ground_impulse(p.gamma)[0, 1] == pytest.approx(float((P_after - P_before) @ n_dir), rel=1e-6)

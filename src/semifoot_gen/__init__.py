@@ -17,12 +17,14 @@ _EXPORTS = {
     "semifoot_gen.errors": ["InputError", "KernelManifestError", "ParameterError", "WalkingError"],
     "semifoot_gen.params": ["CompassParams"],
     "semifoot_gen.kneed_params": ["KneedParams"],
-    "semifoot_gen.dynamics": ["bias", "com_x", "com_x_dot", "energy", "gravity", "mass_matrix", "points"],
+    "semifoot_gen.dynamics": [
+        "acceleration", "bias", "com_x", "com_x_dot", "contact_force", "energy", "gravity", "mass_matrix", "points",
+    ],
     "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values", "sv_sweep"],
     "semifoot_gen.kneed": ["KneeStrike", "knee_strike"],
     "semifoot_gen.controllers": ["UVPDW", "Passive"],
-    "semifoot_gen.walking": ["Impacts", "Trajectory", "simulate"],
-    "semifoot_gen.gait": ["Gait", "find_gait", "floquet_multipliers"],
+    "semifoot_gen.walking": ["Impacts", "Trajectory", "contact_forces", "simulate"],
+    "semifoot_gen.gait": ["ContactCheck", "Gait", "contact_check", "find_gait", "floquet_multipliers"],
     "semifoot_gen.gaitmap": ["GaitFamily", "GaitMap", "continuation", "gait_map"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}

@@ -24,7 +24,7 @@ import numpy as np
 
 from semifoot_gen import printed
 from semifoot_gen.controllers import UVPDW
-from semifoot_gen.gait import find_gait
+from semifoot_gen.gait import contact_check, find_gait
 from semifoot_gen.impact import (
     closed_form_alpha0,
     closed_form_R_eq_l,
@@ -659,7 +659,11 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
         r["stable_at_R0"] = bool(r.get("R0_search", {}).get("stable") or (R_values[0] == 0.0 and r["coarse"][0]["stable"])
                                  or r["smallest_R_stable"] == 0.0)
         if r["stable_at_R0"] and r.get("gait_at_smallest_R") and r["smallest_R_stable"] == 0.0:
-            r["R0_perturbed_run"] = _perturbed_run(params.replace(R=0.0), r["phi"], r.pop("_gait"))
+            g = r.pop("_gait")
+            r["R0_perturbed_run"] = _perturbed_run(params.replace(R=0.0), r["phi"], g)
+            cc = contact_check(params.replace(R=0.0), UVPDW(phi=r["phi"]), g)
+            r["R0_contact"] = {**cc._asdict(), "ok": cc.ok}
+            r["stable_at_R0"] = cc.ok  # a gait the ground cannot carry is no counterexample
         r.pop("_gait", None)
     at0 = [r["stable_at_R0"] for r in rows]
     some = [r["smallest_R_stable"] for r in rows if r["smallest_R_stable"] is not None]
@@ -680,6 +684,9 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
             f"{np.max(np.abs(cex['gait_at_smallest_R']['multipliers'])):.3f}"
             + (f"; a run from a perturbed state walks {cex['R0_perturbed_run']['steps_walked']} steps back to it "
                f"(|alpha - alpha*| = {cex['R0_perturbed_run']['deviation']:.1e} rad)" if "R0_perturbed_run" in cex else "")
+            + (f"; the ground pushes throughout (normal force >= {cex['R0_contact']['min_normal_force']:.1f} N, "
+               f"landing impulse {cex['R0_contact']['normal_impulse']:.2f} N s, friction needed "
+               f"{cex['R0_contact']['max_friction_ratio']:.2f})" if "R0_contact" in cex else "")
             + "; the larger phi, the larger the smallest stable R")},
         {"params": params_record(params), "phi": list(phis), "R": R_values},
     )

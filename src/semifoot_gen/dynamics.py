@@ -18,11 +18,11 @@ def _apply(params, kernel_name, shape, *vectors):
     p = params.vector()
     n = model.ndof
     args, single = [], True
-    for name, v in zip(("theta", "dtheta"), vectors):
+    for name, v in zip(("theta", "dtheta", "ddtheta"), vectors):
         arr, single = _checks.rows(v, n, name)
         args.append(arr)
-    if len(args) == 2 and args[0].shape != args[1].shape:
-        raise _checks.InputError(f"theta and dtheta differ in shape: {args[0].shape} vs {args[1].shape}")
+    if any(a.shape != args[0].shape for a in args):
+        raise _checks.InputError(f"theta, dtheta, ddtheta differ in shape: {[a.shape for a in args]}")
     kernel = getattr(model.kernels, kernel_name)
     count = args[0].shape[0]
     if shape is None:
@@ -62,6 +62,25 @@ def com_x(params, theta):
 def com_x_dot(params, theta, dtheta):
     """dX_g/dt [m/s], eq. (6)."""
     return _apply(params, "com_x_dot", None, theta, dtheta)
+
+
+def acceleration(params, theta, dtheta, u_H=0.0):
+    """ddtheta [rad/s^2] from eq. (1): M ddtheta = S u_H - C dtheta - g; u_H [N m] a float or one per row."""
+    M = np.asarray(mass_matrix(params, theta))
+    rhs = -np.asarray(bias(params, theta, dtheta))
+    rhs = rhs + np.multiply.outer(np.asarray(u_H, dtype=float), input_map(params))
+    return np.linalg.solve(M, rhs[..., None])[..., 0]
+
+
+def contact_force(params, theta, dtheta, ddtheta):
+    """Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].
+
+    Newton for the whole robot (derive/compass.py: contact_force).  The stance
+    foot stays on the ground only while the normal part is > 0, and rolls
+    without slip only while |tangential| / normal stays below the friction
+    coefficient.
+    """
+    return _apply(params, "contact_force", (2,), theta, dtheta, ddtheta)
 
 
 def points(params, theta):

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -37,6 +38,8 @@ from semifoot_gen.walking import (
     compass_check,
     compass_event,
     compass_rhs,
+    contact_forces,
+    simulate,
     walk_core,
 )
 
@@ -215,6 +218,34 @@ class Gait:
     @property
     def max_multiplier(self) -> float:
         return float(np.max(np.abs(self.multipliers))) if self.converged else math.nan
+
+
+class ContactCheck(NamedTuple):
+    """Is a gait realisable by a foot that can only push on the ground? (:func:`contact_check`)"""
+
+    min_normal_force: float  # [N] smallest ground reaction normal to the slope over the stance phase
+    max_friction_ratio: float  # max |along| / normal over the stance phase: the friction the rolling needs
+    normal_impulse: float  # [N s] ground impulse normal to the slope at heel-strike
+
+    @property
+    def ok(self) -> bool:
+        """The ground pushes throughout (stance and heel-strike); friction is not judged."""
+        return self.min_normal_force > 0.0 and self.normal_impulse > 0.0
+
+
+def contact_check(params, controller, gait, impact_params=None) -> ContactCheck:
+    """Contact forces of one step of a compass gait (walking.contact_forces, Impacts.ground_impulse).
+
+    The gait model assumes the stance foot stays on the ground and the ground
+    impulse at heel-strike pushes; this says whether the found gait honours that.
+    """
+    if not gait.converged:
+        raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
+    tr = simulate(params, controller, gait.state, steps=1, impact_params=impact_params)
+    F = contact_forces(params, tr)
+    Fn = F[:, 1]
+    J = tr.impacts.ground_impulse(params.gamma)
+    return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]))
 
 
 def _failed(state, status, reason, residual=math.inf, iterations=0):

@@ -239,6 +239,18 @@ class Impacts:
         """Half inter-leg angle at each impact, eq. (19) [rad]."""
         return 0.5 * (self.theta_minus[:, 0] - self.theta_minus[:, 1])
 
+    def ground_impulse(self, gamma: float) -> np.ndarray:
+        """(k, 2) impulse of the ground on the landing foot [N s]: [along the slope, normal to it].
+
+        The impulsive force is -J_I^T lambda_I (eq. 10); its ground part acts on
+        the landing foot centre (rows 3-4 of J_I).  The model is consistent only
+        while the normal part is > 0 (the ground pushes, it cannot pull).
+        """
+        f = -self.impulse[:, 2:4]
+        t_dir = np.array([math.cos(gamma), -math.sin(gamma)])
+        n_dir = np.array([math.sin(gamma), math.cos(gamma)])
+        return np.column_stack([f @ t_dir, f @ n_dir])
+
 
 @dataclasses.dataclass(frozen=True)
 class Trajectory:
@@ -267,6 +279,19 @@ class Trajectory:
     @property
     def ok(self) -> bool:
         return self.status == "walked"
+
+
+def contact_forces(params, traj: Trajectory) -> np.ndarray:
+    """(N, 2) ground reaction on the stance foot along a compass trajectory [N]: [along the slope, normal].
+
+    The stance foot stays down only while the normal part is > 0; it rolls
+    without slipping only while |along| / normal is below the friction
+    coefficient.  Uses the sampled u_H, so it holds for any controller.
+    """
+    from semifoot_gen.dynamics import acceleration, contact_force
+
+    ddth = acceleration(params, traj.theta, traj.dtheta, traj.u_H)
+    return contact_force(params, traj.theta, traj.dtheta, ddth)
 
 
 def _check_state(state0) -> np.ndarray:
