@@ -298,3 +298,19 @@ def test_ground_impulse_is_the_momentum_change():
     P_after = momentum(th_m[::-1], imp.dtheta_plus[0])
     n_dir = np.array([math.sin(p.gamma), math.cos(p.gamma)])
     assert imp.ground_impulse(p.gamma)[0, 1] == pytest.approx(float((P_after - P_before) @ n_dir), rel=1e-6)
+
+
+def test_R0_passive_gait_matches_goswamis_published_fixed_point():
+    """Literature: the symmetric gait at 3 degrees of Goswami, Thuilot & Espiau (1996, INRIA RR-2996),
+    m_H = 10, m = 5, a = b = 0.5, g = 9.8, as quoted to four decimals: post-impact
+    (theta_ns, theta_s, dtheta_ns, dtheta_s) = (0.3234, -0.2187, -0.3772, -1.0918) rad, rad/s.
+
+    Their angles are positive the other way round and list the swing leg first; in this
+    project's convention that is [theta1, theta2, dtheta1, dtheta2] = [-0.2187, 0.3234, 1.0918, 0.3772].
+    (The report itself was not reachable from this project's tools; the quotation is the one
+    course notes and reimplementations use.  The independent implementation above is the
+    primary reference.)
+    """
+    g = find_gait(CompassParams(gamma=GAMMA, g=9.8), Passive())
+    assert g.converged
+    np.testing.assert_allclose(g.state, [-0.2187, 0.3234, 1.0918, 0.3772], atol=6e-5, rtol=0)
