@@ -114,23 +114,23 @@ def _save(fig, stem):
 
 
 def plot_fig3(data: dict, stem) -> list[Path]:
-    """Stick diagram: stance leg, swing thigh and shank, semicircular feet, every ~80 ms."""
+    """Stick diagram: stance leg, swing thigh and shank, semicircular feet (faint), every ~150 ms."""
     plt = _plt()
     p = data["params"]
     P, t = data["points"], data["t"]
-    fig, ax = plt.subplots(figsize=(9, 3.2))
-    keep = np.searchsorted(t, np.arange(t[0], t[-1], 0.08))
+    fig, ax = plt.subplots(figsize=(11, 3.4))
+    keep = np.searchsorted(t, np.arange(t[0], t[-1], 0.15))
     ang = np.linspace(0, np.pi, 25)
     for i in keep:
         q = P[i]
         c1, hip, knee, c3, knee1 = q[0], q[1], q[2], q[3], q[7]
         col = "tab:blue" if data["phase"][i] == 0 else "tab:gray"
-        ax.plot([c1[0], knee1[0], hip[0]], [c1[1], knee1[1], hip[1]], color="k", lw=0.8)
-        ax.plot([hip[0], knee[0], c3[0]], [hip[1], knee[1], c3[1]], color=col, lw=0.8)
-        for c, d in ((c1, hip - c1), (c3, knee - c3)):
+        ax.plot([c1[0], knee1[0], hip[0]], [c1[1], knee1[1], hip[1]], color="k", lw=1.0)
+        ax.plot([hip[0], knee[0], c3[0]], [hip[1], knee[1], c3[1]], color=col, lw=1.0)
+        for c, d, fc in ((c1, hip - c1, "k"), (c3, knee - c3, col)):
             u = d / np.linalg.norm(d)
             a = np.arctan2(-u[1], -u[0]) - np.pi / 2 + ang  # the half circle below the foot centre, along the leg
-            ax.plot(c[0] + p.R * np.cos(a), c[1] + p.R * np.sin(a), color="k", lw=0.5)
+            ax.plot(c[0] + p.R * np.cos(a), c[1] + p.R * np.sin(a), color=fc, lw=0.5, alpha=0.35)
         ax.plot(*hip, "o", color="k", ms=2.5)
     ax.axhline(0.0, color="k", lw=1.0)
     ax.set_aspect("equal")
