@@ -263,13 +263,20 @@ def test_contact_check_of_the_point_foot_compass_gait():
     landing impulse pushes; standing still the normal force would be the weight M g cos(gamma)."""
     import math
 
-    from semifoot_gen import CompassParams, Passive, contact_check, find_gait
+    from semifoot_gen import CompassParams, Passive, contact_check, find_gait, simulate
 
     p = CompassParams(gamma=math.radians(3))
     c = contact_check(p, Passive(), find_gait(p, Passive()))
     assert c.ok
     assert 0 < c.min_normal_force < p.M * p.g * math.cos(p.gamma)  # the stance leg vaults: less than the weight
     assert c.normal_impulse > 0 and c.max_friction_ratio < 1.0
+    # trailing (old stance) point foot after impact, by hand: v = v_hip+ - l w2+ (cos th1-, -sin th1-),
+    # v_hip+ = l w1+ (cos th2-, -sin th2-); its speed along the slope normal
+    tr = simulate(p, Passive(), find_gait(p, Passive()).state, steps=1)
+    (t1, t2), (w1, w2) = tr.impacts.theta_minus[0], tr.impacts.dtheta_plus[0]
+    v = p.l * w1 * np.array([math.cos(t2), -math.sin(t2)]) - p.l * w2 * np.array([math.cos(t1), -math.sin(t1)])
+    assert c.trailing_lift_speed == pytest.approx(v @ [math.sin(p.gamma), math.cos(p.gamma)], rel=1e-10)
+    assert c.trailing_lift_speed > 0
 
 
 def test_ground_impulse_is_the_momentum_change():

@@ -686,7 +686,8 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
                f"(|alpha - alpha*| = {cex['R0_perturbed_run']['deviation']:.1e} rad)" if "R0_perturbed_run" in cex else "")
             + (f"; the ground pushes throughout (normal force >= {cex['R0_contact']['min_normal_force']:.1f} N, "
                f"landing impulse {cex['R0_contact']['normal_impulse']:.2f} N s, friction needed "
-               f"{cex['R0_contact']['max_friction_ratio']:.2f})" if "R0_contact" in cex else "")
+               f"{cex['R0_contact']['max_friction_ratio']:.2f}) and the trailing foot lifts off at "
+               f"{cex['R0_contact']['trailing_lift_speed']:.3f} m/s" if "R0_contact" in cex else "")
             + "; the larger phi, the larger the smallest stable R")},
         {"params": params_record(params), "phi": list(phis), "R": R_values},
     )

@@ -226,18 +226,23 @@ class ContactCheck(NamedTuple):
     min_normal_force: float  # [N] smallest ground reaction normal to the slope over the stance phase
     max_friction_ratio: float  # max |along| / normal over the stance phase: the friction the rolling needs
     normal_impulse: float  # [N s] ground impulse normal to the slope at heel-strike
+    trailing_lift_speed: float  # [m/s] the trailing foot's speed away from the ground just after heel-strike
 
     @property
     def ok(self) -> bool:
-        """The ground pushes throughout (stance and heel-strike); friction is not judged."""
-        return self.min_normal_force > 0.0 and self.normal_impulse > 0.0
+        """The ground pushes throughout and the trailing foot leaves it; friction is not judged."""
+        return self.min_normal_force > 0.0 and self.normal_impulse > 0.0 and self.trailing_lift_speed > 0.0
 
 
 def contact_check(params, controller, gait, impact_params=None) -> ContactCheck:
     """Contact forces of one step of a compass gait (walking.contact_forces, Impacts.ground_impulse).
 
-    The gait model assumes the stance foot stays on the ground and the ground
-    impulse at heel-strike pushes; this says whether the found gait honours that.
+    The gait model assumes the stance foot stays on the ground, the ground
+    impulse at heel-strike pushes and the trailing foot lifts off at once (no
+    double support); this says whether the found gait honours that.  The
+    trailing foot's contact point moves away from the ground as fast as its
+    foot centre does (the rotation moves it along the ground), taken from
+    dq+ = H+ w+ of the null-space impact derivation.
     """
     if not gait.converged:
         raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
@@ -245,7 +250,13 @@ def contact_check(params, controller, gait, impact_params=None) -> ContactCheck:
     F = contact_forces(params, tr)
     Fn = F[:, 1]
     J = tr.impacts.ground_impulse(params.gamma)
-    return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]))
+    ip = params if impact_params is None else impact_params
+    Hp = np.empty((6, 2))
+    K.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), ip.vector(), Hp)
+    w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
+    v_trailing = (Hp @ w)[0:2]
+    n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])
+    return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]), float(n_dir @ v_trailing))
 
 
 def _failed(state, status, reason, residual=math.inf, iterations=0):
