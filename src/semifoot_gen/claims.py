@@ -431,20 +431,15 @@ def find_gait_robust(params, phi, guesses=(), impact_params=None):
 
 
 def gait_family(params, phi, R_values, progress=False):
-    """UVPDW gaits at virtual slope phi over R_values, continued from one R to the next.
+    """UVPDW gaits at virtual slope phi over R_values (gaitmap.continuation in R).
 
     Returns a list (same order as R_values) of Gait or None (no gait found from the
     previous gait nor from the default guesses).
     """
-    from tqdm import tqdm
+    from semifoot_gen.gaitmap import continuation
 
-    out, prev = [], None
-    for r in tqdm(list(R_values), desc=f"gaits phi={phi}", leave=False, disable=None if progress else True):
-        g = find_gait_robust(params.replace(R=float(r)), phi, [prev])
-        out.append(g)
-        if g is not None:
-            prev = g
-    return out
+    fam = continuation(params, UVPDW(phi=phi), "R", np.asarray(R_values, float))
+    return [g if g.converged else None for g in fam.gaits]
 
 
 def _stable(g):
