@@ -6,7 +6,6 @@ import json
 import types
 
 import numpy as np
-import pytest
 
 from semifoot_gen import claims, printed
 from semifoot_gen.params import CompassParams

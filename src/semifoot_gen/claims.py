@@ -151,7 +151,7 @@ def check_sigma1_monotone(params=None, R=None, alpha=None) -> dict:
         every = bool(np.all(bad[alpha > 0]))
         evidence["summary"] = (
             f"sigma1 rises again towards R = l for {int(bad.sum())} of {alpha.size} alphas "
-            + (f"(every alpha > 0 of the grid)" if every else f"(alpha in [{pos.min():.3g}, {pos.max():.3g}] rad)")
+            + ("(every alpha > 0 of the grid)" if every else f"(alpha in [{pos.min():.3g}, {pos.max():.3g}] rad)")
             + f": the minimiser over R is interior, R_min = {R_min[bad].min():.3f} to {R_min[bad].max():.3f} m; e.g. alpha = {aw:.3f} rad: "
             f"sigma1 = {s1_min[worst]:.6g} at R = {rw:.4f} m < {s1_l[worst]:.6g} kg m^2 at R = l "
             f"(confirmed by the paper's printed eqs. 10-20)"
@@ -553,18 +553,9 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
         if g is None:
             rows.append({"R": float(r), "gait": False})
             continue
-        p = params.replace(R=float(r))
         row = {"R": float(r), "gait": True, "stable": _stable(g), "speed": float(g.speed), "period": float(g.period),
                "step_length": float(g.step_length), "alpha": float(g.alpha), "energy_loss": float(g.energy_loss)}
-        try:  # fraction of the pre-impact kinetic energy that the heel-strike removes
-            tr = simulate(p, UVPDW(phi=phi), np.asarray(g.state), steps=1)
-            w = np.asarray(tr.impacts.dtheta_minus[0], float)
-            th = np.asarray(tr.impacts.theta_minus[0], float)
-            from semifoot_gen.dynamics import mass_matrix
-
-            row["loss_fraction_of_pre_impact_KE"] = float(w @ impact_matrix(p, float(g.alpha)) @ w / (w @ mass_matrix(p, th) @ w))
-        except Exception as exc:  # noqa: BLE001
-            row["loss_fraction_of_pre_impact_KE"] = f"{type(exc).__name__}: {exc}"
+        row["loss_fraction_of_pre_impact_KE"] = float(g.loss_fraction)  # |dE_hs| / pre-impact kinetic energy
         rows.append(row)
     have = [x for x in rows if x["gait"]]
     if len(have) < 2:

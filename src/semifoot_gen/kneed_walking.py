@@ -47,7 +47,7 @@ from semifoot_gen.integrate import ABORT, CHECK, CHECK_SIG, EVENT, EVENT_SIG, RH
 from semifoot_gen.kneed import knee_strike_core
 from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.errors import WalkingError
-from semifoot_gen.walking import compass_event, compass_rhs, frame_offsets, hip_torque
+from semifoot_gen.walking import compass_event, compass_rhs, frame_offsets
 
 WALKED, FELL, NO_STRIKE, SINGULAR, FAILED, NO_KNEE, SCUFF = 0, 1, 2, 3, 4, 5, 6
 STATUS_NAMES = ("walked", "fell", "no_heel_strike", "singular", "integration_failed", "knee_never_extends", "foot_scuffs")
@@ -56,7 +56,6 @@ RHS_SINGULAR = 1
 CHECK_FELL = -1
 CHECK_SCUFF = -2
 CHECK_LANDED = -3  # the foot lands ahead with the knee bent
-CHECK_HYPER = -4  # the knee hyperextends without a knee-strike (numerical)
 # c = [kind, M g tan phi, singular threshold, min_alpha, scuff_tol, allow_scuff]
 C_SCUFF_TOL, C_ALLOW = 4, 5
 

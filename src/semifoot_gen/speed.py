@@ -20,8 +20,6 @@ the full walker's gain, say how much of the gain each effect carries;
 from __future__ import annotations
 
 import dataclasses
-import math
-
 import numpy as np
 
 from semifoot_gen import _checks
