@@ -168,7 +168,7 @@ def kernels():
         Kernel("gravity", "Gravity term g(theta) of eq. (7) [N m] (eq. 8 on level ground).", [th, p], L["g"]),
         Kernel(
             "energy",
-            "Total mechanical energy E = T + V [J] (zero height: the slope line through the origin).",
+            "Total mechanical energy E = T + V [J]; V = 0 at height Z = 0 (the contact point at theta1 = 0).",
             [th, dth, p],
             L["E"],
         ),

@@ -177,7 +177,7 @@ def gravity(th, p, out):
 # Total ops: 191
 @nb.njit(cache=True, nogil=True)
 def energy(th, dth, p):
-    """Total mechanical energy E = T + V [J] (zero height: the slope line through the origin).
+    """Total mechanical energy E = T + V [J]; V = 0 at height Z = 0 (the contact point at theta1 = 0).
 
     Arguments, in order:
       th: float64[3] = [th1, th2, th3]  (rad: stance leg, swing thigh, swing shank)
