@@ -456,6 +456,22 @@ def test_kneed_uvpdw_gait_fixed_point(fig3_gait):
     assert g.stable and g.period > 0 and g.speed > 0
 
 
+
+def test_kneed_gait_splits_knee_and_heel_strike_losses(fig3_gait):
+    """Gait.knee_strike_loss is the knee-strike's share of energy_loss; the rest is the heel-strike's,
+    which equals -1/2 dth^T N dth of the two-link model (eq. 21) at the pre-impact state."""
+    from semifoot_gen import impact_matrix
+    from semifoot_gen.walking import simulate
+
+    p, ctl, g = fig3_gait
+    tr = simulate(p, ctl, g.state, steps=1)
+    assert g.knee_strike_loss == pytest.approx(-tr.impacts.knee_energy_change[0], rel=1e-9)
+    w = tr.impacts.dtheta_minus[0]
+    heel = 0.5 * w @ impact_matrix(p, float(tr.impacts.alpha[0])) @ w
+    assert g.energy_loss - g.knee_strike_loss == pytest.approx(heel, rel=1e-8)
+    assert 0 < g.knee_strike_loss < g.energy_loss
+
+
 def test_kneed_walk_energy_in_every_phase(fig3_gait):
     """dE/dt = M g tan(phi) dX_g/dt (eq. 2, the UVPDW law) inside each phase; impacts only lose energy."""
     from semifoot_gen.walking import simulate

@@ -190,6 +190,8 @@ class Gait:
     balance_residual  energy_input - energy_loss [J] (0 on a steady gait)
     pre_impact     the state just before heel-strike
     loss_fraction  energy_loss over the pre-impact kinetic energy (of the impact model)
+    knee_strike_loss  kneed walker: |Delta E| of the knee-strike per step [J], included in
+                   energy_loss (the heel-strike's is the difference); NaN for the compass
     """
 
     state: np.ndarray
@@ -210,6 +212,7 @@ class Gait:
     reason: str = ""
     pre_impact: np.ndarray = None  # [theta1-, theta2-, dtheta1-, dtheta2-] at heel-strike
     loss_fraction: float = math.nan  # energy_loss / pre-impact kinetic energy (impact model)
+    knee_strike_loss: float = math.nan  # kneed: |Delta E| of the knee-strike per step [J]
 
     @property
     def stable(self) -> bool:

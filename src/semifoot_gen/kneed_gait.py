@@ -42,12 +42,12 @@ def _full(x, gamma):
 
 @nb.njit(cache=True, nogil=True)
 def kneed_step_map(fr, fe, fc, lr, le, lc, x, p, hp, c, opts):
-    """(status, x_next, info) with info = [t_strike, th1-, th2-, dth1-, dth2-, dE_knee + dE_heel]."""
+    """(status, x_next, info) with info = [t_strike, th1-, th2-, dth1-, dth2-, dE_knee + dE_heel, dE_knee]."""
     status, k, T, Y, info_, ks, hs, nsc, mc = kneed_walk_core(
         fr, fe, fc, lr, le, lc, _full(x, p[11]), p, hp, c, 1, opts[0], opts[1], opts[2], opts[3], False
     )
     xn = np.full(3, np.nan)
-    info = np.full(6, np.nan)
+    info = np.full(7, np.nan)
     if status != WALKED:
         return status, xn, info
     xn[0] = hs[0, 2]
@@ -56,6 +56,7 @@ def kneed_step_map(fr, fe, fc, lr, le, lc, x, p, hp, c, opts):
     info[0] = hs[0, 0]
     info[1:5] = hs[0, 1:5]
     info[5] = hs[0, 7] + ks[0, 8]
+    info[6] = ks[0, 8]
     return WALKED, xn, info
 
 
@@ -221,4 +222,5 @@ def _finish(params, controller, p, hp, c, opts, outcome, wst, x, res, its, fd):
     # lengths and energies: the locked model (heel_strike_params) at the impacts, where th3 = th2
     m = _metrics(params.heel_strike_params(), controller, x, info, hp)
     return Gait(state, m["period"], m["step_length"], m["speed"], m["alpha"], m["energy_loss"], mult, res, True,
-                "converged", m["com_advance"], m["energy_input"], m["balance_residual"], J, int(its), "")
+                "converged", m["com_advance"], m["energy_input"], m["balance_residual"], J, int(its), "",
+                knee_strike_loss=-float(info[6]))
