@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from semifoot_gen.errors import ParameterError
+from semifoot_gen.params import validate
 
 PASSIVE = 0
 UVPDW_KIND = 1
@@ -57,25 +58,7 @@ class UVPDW:
     name = "uvpdw"
 
     def __post_init__(self):
-        problems = []
-        for f in ("phi", "singular_threshold"):
-            v = getattr(self, f)
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                problems.append(f"{f}={v!r} is not a number")
-                continue
-            if not math.isfinite(fv):
-                problems.append(f"{f}={v!r} is not finite")
-                continue
-            object.__setattr__(self, f, fv)
-        if not problems:
-            if not 0.0 < self.phi < math.pi / 4:
-                problems.append(f"phi={self.phi} must lie in (0, pi/4) rad")
-            if not self.singular_threshold > 0.0:
-                problems.append(f"singular_threshold={self.singular_threshold} must be > 0 rad/s")
-        if problems:
-            raise ParameterError("invalid UVPDW: " + "; ".join(problems))
+        validate(self, _uvpdw_problems)
 
     def check(self, params) -> None:
         if params.gamma != 0.0:
@@ -89,6 +72,15 @@ class UVPDW:
 
     def describe(self) -> str:
         return f"UVPDW(phi={self.phi})"
+
+
+def _uvpdw_problems(c: UVPDW) -> list[str]:
+    problems = []
+    if not 0.0 < c.phi < math.pi / 4:
+        problems.append(f"phi={c.phi} must lie in (0, pi/4) rad")
+    if not c.singular_threshold > 0.0:
+        problems.append(f"singular_threshold={c.singular_threshold} must be > 0 rad/s")
+    return problems
 
 
 def controller_vector(controller, params, min_alpha: float) -> np.ndarray:
