@@ -62,7 +62,8 @@ def test_runtime_refuses_kernels_older_than_derive(tmp_path):
 def test_runtime_imports_without_sympy():
     code = (
         "import sys; sys.modules['sympy'] = None\n"
-        "import semifoot_gen as s\n"
+        "import importlib, pkgutil, semifoot_gen as s\n"
+        "for m in pkgutil.walk_packages(s.__path__, 'semifoot_gen.'): importlib.import_module(m.name)\n"
         "print(s.impact_singular_values(s.CompassParams(R=0.5), 0.2)[0])\n"
         "assert 'sympy' not in [m.split('.')[0] for m in sys.modules if sys.modules[m] is not None]\n"
     )
