@@ -28,6 +28,16 @@ def finite(arr: np.ndarray, name: str) -> None:
         raise InputError(f"{name} is not finite at index {idx}: {arr[idx]}")
 
 
+def option_problems(positive=(), nonnegative=()) -> list[str]:
+    """Messages for every (name, value) that is not a finite number > 0 (``positive``) or >= 0 (``nonnegative``)."""
+    out = []
+    for pairs, ok, what in ((positive, lambda v: v > 0, "> 0"), (nonnegative, lambda v: v >= 0, ">= 0")):
+        for name, v in pairs:
+            if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and ok(v)):
+                out.append(f"{name}={v!r} must be a finite number {what}")
+    return out
+
+
 def angles(x, name: str, lo: float, hi: float, lo_open=False, hi_open=True):
     """A finite float array of any shape with every entry in the given interval."""
     try:

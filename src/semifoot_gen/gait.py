@@ -268,12 +268,20 @@ def _failed(state, status, reason, residual=math.inf, iterations=0):
                 status, reason=reason, iterations=int(iterations))
 
 
+def _newton_failure(state, outcome, wst, res, its, status_names) -> Gait:
+    """The Gait of a Newton search that did not converge, with the walker's status when a step failed."""
+    why = NEWTON_NAMES[outcome]
+    if outcome == STEP_FAILED or (outcome == NO_PROGRESS and wst != WALKED):
+        why = f"{why}: {status_names[wst]}"
+    return _failed(state, why, f"Newton did not converge ({why}) after {its} iterations, residual {res:.3g}", res, its)
+
+
 def _settings(params, controller, impact_params, min_alpha, t_max, rtol, atol, h_max):
     ip = _check_params(params, impact_params)
     c = controller_vector(controller, params, float(min_alpha))
-    for name, v in (("t_max", t_max), ("rtol", rtol), ("atol", atol), ("h_max", h_max)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise InputError(f"{name}={v!r} must be a finite number > 0")
+    problems = _checks.option_problems(positive=(("t_max", t_max), ("rtol", rtol), ("atol", atol), ("h_max", h_max)))
+    if problems:
+        raise InputError("invalid options: " + "; ".join(problems))
     return params.vector(), ip.vector(), c, np.array([t_max, rtol, atol, h_max], float)
 
 
@@ -343,10 +351,7 @@ def _solve(p, pimp, c, opts, x0, tol, max_iter, fd):
 def _finish(params, controller, p, pimp, c, opts, outcome, wst, x, res, its, fd):
     state = np.array([x[0], 2 * params.gamma - x[0], x[1], x[2]])
     if outcome != CONVERGED:
-        why = NEWTON_NAMES[outcome]
-        if outcome == STEP_FAILED or (outcome == NO_PROGRESS and wst != WALKED):
-            why = f"{why}: {STATUS_NAMES[wst]}"
-        return _failed(state, why, f"Newton did not converge ({why}) after {its} iterations, residual {res:.3g}", res, its)
+        return _newton_failure(state, outcome, wst, res, its, STATUS_NAMES)
     sj, J = jacobian(compass_rhs, compass_event, compass_check, x, p, pimp, c, opts, fd)
     st, xn, info = step_map(compass_rhs, compass_event, compass_check, x, p, pimp, c, opts)
     if sj != WALKED or st != WALKED:

@@ -20,7 +20,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen.controllers import controller_vector
 from semifoot_gen.errors import InputError
-from semifoot_gen.gait import CONVERGED, MAX_ITER, NEWTON_NAMES, NO_PROGRESS, SINGULAR_JACOBIAN, STEP_FAILED, Gait, _failed, _metrics
+from semifoot_gen.gait import CONVERGED, MAX_ITER, NO_PROGRESS, SINGULAR_JACOBIAN, STEP_FAILED, Gait, _failed, _metrics, _newton_failure
 from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.kneed_walking import (
     STATUS_NAMES,
@@ -127,11 +127,10 @@ _FUNCS = (free_rhs, knee_event, free_check, compass_rhs, compass_event, locked_c
 def _settings(params, controller, min_alpha, t_max, rtol, atol, h_max, scuff_tol, allow_scuff):
     if not isinstance(params, KneedParams):
         raise TypeError(f"expected KneedParams; got {type(params).__name__}")
-    for name, v in (("t_max", t_max), ("rtol", rtol), ("atol", atol), ("h_max", h_max)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise InputError(f"{name}={v!r} must be a finite number > 0")
-    if not (isinstance(scuff_tol, (int, float)) and math.isfinite(scuff_tol) and scuff_tol >= 0):
-        raise InputError(f"scuff_tol={scuff_tol!r} must be a finite number >= 0 m")
+    problems = _checks.option_problems(positive=(("t_max", t_max), ("rtol", rtol), ("atol", atol), ("h_max", h_max)),
+                                       nonnegative=(("scuff_tol", scuff_tol),))
+    if problems:
+        raise InputError("invalid options: " + "; ".join(problems))
     c = np.concatenate([controller_vector(controller, params, float(min_alpha)), [float(scuff_tol), 1.0 if allow_scuff else 0.0]])
     return params.vector(), params.heel_strike_params().vector(), c, np.array([t_max, rtol, atol, h_max], float)
 
@@ -208,10 +207,7 @@ def _finish(params, controller, p, hp, c, opts, outcome, wst, x, res, its, fd):
     g = params.gamma
     state = np.array([x[0], 2 * g - x[0], 2 * g - x[0], x[1], x[2], x[2]])
     if outcome != CONVERGED:
-        why = NEWTON_NAMES[outcome]
-        if outcome == STEP_FAILED or (outcome == NO_PROGRESS and wst != WALKED):
-            why = f"{why}: {STATUS_NAMES[wst]}"
-        return _failed(state, why, f"Newton did not converge ({why}) after {its} iterations, residual {res:.3g}", res, its)
+        return _newton_failure(state, outcome, wst, res, its, STATUS_NAMES)
     sj, J = kneed_jacobian(*_FUNCS, x, p, hp, c, opts, fd)
     st, xn, info = kneed_step_map(*_FUNCS, x, p, hp, c, opts)
     if sj != WALKED or st != WALKED:

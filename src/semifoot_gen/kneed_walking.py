@@ -389,8 +389,9 @@ def _check_kneed_options(steps, t_max, rtol, atol, min_alpha, h_max, scuff_tol):
     from semifoot_gen.walking import _check_options
 
     _check_options(steps, t_max, rtol, atol, min_alpha, h_max)
-    if not (isinstance(scuff_tol, (int, float, np.floating)) and math.isfinite(scuff_tol) and scuff_tol >= 0.0):
-        raise InputError(f"invalid simulation options: scuff_tol={scuff_tol!r} must be a finite number >= 0 m")
+    problems = _checks.option_problems(nonnegative=(("scuff_tol", scuff_tol),))
+    if problems:
+        raise InputError("invalid simulation options: " + "; ".join(problems))
 
 
 def simulate_kneed(

@@ -305,9 +305,7 @@ def _check_options(steps, t_max, rtol, atol, min_alpha, h_max):
     problems = []
     if not (isinstance(steps, (int, np.integer)) and steps >= 1):
         problems.append(f"steps={steps!r} must be an integer >= 1")
-    for name, v, lo in (("t_max", t_max, 0.0), ("rtol", rtol, 0.0), ("atol", atol, 0.0), ("h_max", h_max, 0.0)):
-        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > lo):
-            problems.append(f"{name}={v!r} must be a finite number > {lo}")
+    problems += _checks.option_problems(positive=(("t_max", t_max), ("rtol", rtol), ("atol", atol), ("h_max", h_max)))
     if not (isinstance(min_alpha, (int, float, np.floating)) and 0.0 <= min_alpha < HALF_PI):
         problems.append(f"min_alpha={min_alpha!r} must lie in [0, pi/2) rad")
     if isinstance(rtol, float) and rtol < 1e-14:
