@@ -21,32 +21,33 @@ ROOT = Path(__file__).resolve().parent.parent
 DERIVE_DIR = ROOT / "derive"
 GENERATED_DIR = ROOT / "generated"
 SYMPY_PIN = "1.14.0"  # keep equal to the `derive` extra in pyproject.toml
-KERNEL_API = 1  # bump when a kernel's signature changes; src/semifoot_gen/_kernels.py checks it
+KERNEL_API = 2  # bump when a kernel's signature changes; src/semifoot_gen/_kernels.py checks it
 
 
 def derive_sources_hash() -> str:
-    """SHA-256 over derive/*.py (names and bytes, sorted); src/semifoot_gen/_kernels.py computes the same."""
+    """SHA-256 over derive/**/*.py (relative paths and bytes, sorted); src/semifoot_gen/_kernels.py computes the same."""
     h = hashlib.sha256()
-    for path in sorted(DERIVE_DIR.glob("*.py")):
-        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in sorted(DERIVE_DIR.rglob("*.py"), key=lambda q: q.relative_to(DERIVE_DIR).as_posix()):
+        h.update(path.relative_to(DERIVE_DIR).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
-def _modules() -> dict[str, str]:
-    from derive import codegen, compass, kneed
+def model_scripts() -> list[str]:
+    """The model scripts derive/models/NAME.py, sorted: each writes generated/NAME.py."""
+    return sorted(p.stem for p in (DERIVE_DIR / "models").glob("*.py") if p.stem != "__init__")
 
-    return {
-        "compass.py": codegen.emit_module(
-            "derive/compass.py",
-            "Compass-like biped with semicircular feet: stance dynamics and heel-strike kernels.",
-            compass.kernels(),
-        ),
-        "kneed.py": codegen.emit_module(
-            "derive/kneed.py",
-            "Kneed biped with semicircular feet (Fig. 2): stance dynamics, foot clearance and knee-strike kernels.",
-            kneed.kernels(),
-        ),
-    }
+
+def _modules() -> dict[str, str]:
+    """Each model script defines TITLE, layout() and kernels(); nothing here names a model."""
+    import importlib
+
+    from derive import codegen
+
+    out = {}
+    for name in model_scripts():
+        mod = importlib.import_module(f"derive.models.{name}")
+        out[f"{name}.py"] = codegen.emit_module(f"derive/models/{name}.py", mod.TITLE, mod.kernels(), mod.layout())
+    return out
 
 
 def write(out: Path) -> list[str]:

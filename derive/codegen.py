@@ -127,6 +127,36 @@ def emit_kernel(k: Kernel) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _const(name: str) -> str:
+    return name.upper().replace(" ", "_").replace("-", "_")
+
+
+def layout(params, state, points) -> dict:
+    """Named vector layouts of one model, emitted as constants beside its kernels.
+
+    params: [(field, unit)] in the order of the kernels' ``p`` vector (field
+    names of the runtime parameter class); state: [(name, unit)] of the full
+    hybrid state [angles, rates]; points: names of the rows of ``points``.
+    Gives P_<FIELD>, X_<NAME> and PT_<NAME> index constants and the name,
+    unit and size tuples, so the runtime never writes a literal index.
+    """
+    out = {
+        "PARAM_FIELDS": tuple(f for f, _ in params),
+        "PARAM_UNITS": tuple(u for _, u in params),
+        "N_PARAMS": len(params),
+        "STATE_NAMES": tuple(n for n, _ in state),
+        "STATE_UNITS": tuple(u for _, u in state),
+        "N_STATE": len(state),
+        "N_DOF": len(state) // 2,
+        "POINT_NAMES": tuple(points),
+        "N_POINTS": len(points),
+    }
+    for prefix, names in (("P_", [f for f, _ in params]), ("X_", [n for n, _ in state]), ("PT_", list(points))):
+        for i, name in enumerate(names):
+            out[prefix + _const(name)] = i
+    return out
+
+
 def emit_module(script: str, title: str, kernels: list[Kernel], constants: dict | None = None) -> str:
     """Return the text of one generated module."""
     head = [
@@ -138,6 +168,7 @@ def emit_module(script: str, title: str, kernels: list[Kernel], constants: dict 
         "",
         "import numba as nb",
     ]
-    for name, value in (constants or {}).items():
-        head += ["", f"{name} = {value!r}"]
+    if constants:
+        head += ["", "# Layouts (index constants: the runtime never writes a literal index)."]
+        head += [f"{name} = {value!r}" for name, value in constants.items()]
     return "\n".join(head) + "\n" + "".join(emit_kernel(k) for k in kernels)

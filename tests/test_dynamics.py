@@ -6,7 +6,7 @@ import sympy as sp
 from hypothesis import given, strategies as st
 
 from conftest import compass_params, rng_state
-from derive import compass as dc
+from derive.models import compass as dc
 from semifoot_gen import CompassParams, InputError, bias, com_x, com_x_dot, energy, gravity, mass_matrix
 
 

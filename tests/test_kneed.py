@@ -408,7 +408,7 @@ def test_impact_functions_accept_kneed_params():
 @pytest.fixture(scope="module")
 def lambdified():
     sp = pytest.importorskip("sympy")
-    from derive import kneed as D
+    from derive.models import kneed as D
 
     L = D.lagrangian_terms()
     args = [list(D.TH), list(D.DTH), D.PARAMS]

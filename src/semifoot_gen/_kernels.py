@@ -17,15 +17,15 @@ from semifoot_gen import _cache
 from semifoot_gen import generated as _generated_pkg
 from semifoot_gen.errors import KernelManifestError
 
-KERNEL_API = 1  # equal to derive/__main__.py: KERNEL_API
+KERNEL_API = 2  # equal to derive/__main__.py: KERNEL_API
 FIX = "run `make derive` (then reinstall if the package is not an editable install)"
 
 
 def derive_sources_hash(derive_dir: Path) -> str:
     """Same hash as derive/__main__.py: derive_sources_hash."""
     h = hashlib.sha256()
-    for path in sorted(derive_dir.glob("*.py")):
-        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in sorted(derive_dir.rglob("*.py"), key=lambda q: q.relative_to(derive_dir).as_posix()):
+        h.update(path.relative_to(derive_dir).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 

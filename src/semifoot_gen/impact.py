@@ -4,7 +4,7 @@ Two derivations of the same impact are kept side by side:
 
 * the paper's route, eqs. (10)-(15): impulse lambda_I = X_I^-1 J_I dq^-,
   X_I = J_I Mbar^-1 J_I^T, used by :func:`heel_strike`;
-* the null-space route (derive/compass.py: impact_blocks): the post-impact
+* the null-space route (derive/models/compass.py: impact_blocks): the post-impact
   velocity is the Mbar-orthogonal projection of dq^- onto range(H+), used by
   :func:`impact_matrix`, :func:`impact_singular_values` and :func:`sv_sweep`.
 

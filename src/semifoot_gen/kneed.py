@@ -7,7 +7,7 @@ dtheta+ = S_k w+ with S_k = [[1, 0], [0, 1], [0, 1]] (generated/kneed.py:
 knee_lock_map).  Because S_k^T J_k^T = 0, the momenta S_k^T M dtheta
 conjugate to the locked motion are conserved:
 
-    S_k^T M S_k w+ = S_k^T M dtheta^-        (derive/kneed.py: knee_strike_blocks)
+    S_k^T M S_k w+ = S_k^T M dtheta^-        (derive/models/kneed.py: knee_strike_blocks)
 
 Physically these are the angular momentum of the whole robot about the
 stance contact point and that of the swing leg about the hip (the tests

@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.compass import N_DIR, T_DIR, _vel, contact_force, unit
+from derive.mechanics import N_DIR, T_DIR, christoffel, com, contact_force, gamma, kinetic_energy, unit
 
 th1, th2, th3 = sp.symbols("th1 th2 th3", real=True)
 dth1, dth2, dth3 = sp.symbols("dth1 dth2 dth3", real=True)
 mH, m1, m2, m3 = sp.symbols("mH m1 m2 m3", real=True)
-l2, l3, a1, b2, b3, R, g, gamma, I1 = sp.symbols("l2 l3 a1 b2 b3 R g gamma I1", real=True)
+l2, l3, a1, b2, b3, R, g, I1 = sp.symbols("l2 l3 a1 b2 b3 R g I1", real=True)
 
 TH = sp.Matrix([th1, th2, th3])
 DTH = sp.Matrix([dth1, dth2, dth3])
@@ -75,34 +75,20 @@ def _masses(P):
     return [(mH, P["hip"]), (m1, P["p1"]), (m2, P["p2"]), (m3, P["p3"])]
 
 
-def _christoffel(M, q, dq):
-    n = len(q)
-    return sp.Matrix(
-        [
-            sum(
-                (sp.diff(M[i, j], q[k]) - sp.diff(M[j, k], q[i]) / 2) * dq[j] * dq[k]
-                for j in range(n)
-                for k in range(n)
-            )
-            for i in range(n)
-        ]
-    )
-
-
 def lagrangian_terms():
     """M(theta), C(theta, dtheta) dtheta, g(theta), E, X_g, dX_g of eq. (7)."""
     P = stance_points(th1, th2, th3)
     masses = _masses(P)
-    T = sum(mi * (_vel(p, TH, DTH).T * _vel(p, TH, DTH))[0] for mi, p in masses) / 2
+    T = kinetic_energy(masses, TH, DTH)
     T += I1 * dth1**2 / 2
     V = g * sum(mi * p[1] for mi, p in masses)
     M = sp.Matrix(3, 3, lambda i, j: sp.trigsimp(sp.expand(sp.diff(T, DTH[i], DTH[j]))))
-    C_dth = _christoffel(M, TH, DTH).applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
+    C_dth = christoffel(M, TH, DTH).applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
     grav = sp.Matrix([sp.trigsimp(sp.expand(sp.diff(V, q))) for q in TH])
     E = (DTH.T * M * DTH)[0] / 2 + V
-    Xg = sum(mi * p[0] for mi, p in masses) / M_TOTAL
+    Xg, Zg = com(masses)
     dXg = (sp.Matrix([Xg]).jacobian(TH) * DTH)[0]
-    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg, points=P)
+    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, Zg=Zg, dXg=dXg, points=P)
 
 
 def flat_foot_gravity_eq8():
@@ -147,6 +133,23 @@ def knee_strike_blocks(M):
 
 
 # ---------------------------------------------------------------- kernels
+TITLE = "Kneed biped with semicircular feet (Fig. 2): stance dynamics, foot clearance and knee-strike kernels."
+
+
+def layout() -> dict:
+    """Parameter, state and landmark layouts of generated/kneed.py (field names of KneedParams).
+
+    m1, a1 and I1 are derived properties of KneedParams (the locked swing leg).
+    """
+    from derive.codegen import layout as make
+
+    fields = ("m_H", "m1", "m2", "m3", "l2", "l3", "a1", "b2", "b3", "R", "g", "gamma", "I1")
+    state = [("theta1", "rad"), ("theta2", "rad"), ("theta3", "rad"),
+             ("dtheta1", "rad/s"), ("dtheta2", "rad/s"), ("dtheta3", "rad/s")]
+    points = ("stance_foot", "hip", "swing_knee", "swing_foot", "stance_mass", "thigh_mass", "shank_mass", "stance_knee")
+    return make(list(zip(fields, PARAM_UNITS.split(", "))), state, points)
+
+
 def kernels():
     """Every kernel of generated/kneed.py, in file order."""
     from derive.codegen import Arg, Kernel
@@ -174,6 +177,7 @@ def kernels():
         ),
         Kernel("com_x", "CoM X-position X_g [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
         Kernel("com_x_dot", "CoM X-velocity dX_g/dt [m/s] (eq. 4 uses it for UVPDW).", [th, dth, p], L["dXg"]),
+        Kernel("com_z", "CoM height Z_g [m] (origin as com_x).", [th, p], L["Zg"]),
         Kernel("points", f"Positions [m] (rows: {rows}; columns X, Z).", [th, p], pts),
         Kernel(
             "contact_force",

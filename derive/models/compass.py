@@ -12,7 +12,9 @@ from __future__ import annotations
 import sympy as sp
 
 th1, th2, dth1, dth2 = sp.symbols("th1 th2 dth1 dth2", real=True)
-mH, m, l, a, R, g, gamma, I = sp.symbols("mH m l a R g gamma I", real=True)
+from derive.mechanics import N_DIR, T_DIR, christoffel, com, contact_force, gamma, kinetic_energy, unit, vel
+
+mH, m, l, a, R, g, I = sp.symbols("mH m l a R g I", real=True)
 alpha = sp.Symbol("alpha", real=True)
 c_alpha = sp.Symbol("c_alpha", real=True)  # cos(alpha): the impact blocks depend on alpha only through it
 
@@ -23,16 +25,6 @@ DDTH = sp.Matrix([ddth1, ddth2])
 PARAMS = [mH, m, l, a, R, g, gamma, I]
 b = l - a
 M_TOTAL = mH + 2 * m
-
-# Along the slope (downhill) and the slope's outward normal.
-T_DIR = sp.Matrix([sp.cos(gamma), -sp.sin(gamma)])
-N_DIR = sp.Matrix([sp.sin(gamma), sp.cos(gamma)])
-
-
-def unit(th):
-    """Unit vector from a leg's lower end to its hip."""
-    return sp.Matrix([sp.sin(th), sp.cos(th)])
-
 
 def stance_points(t1, t2):
     """Foot centres, hip and the two leg masses; stance foot (leg of t1) rolling.
@@ -47,55 +39,25 @@ def stance_points(t1, t2):
     return dict(c1=c1, hip=hip, m1=m1, m2=m2, c2=c2)
 
 
-def _vel(p, q, dq):
-    return p.jacobian(q) * dq
-
-
 # ---------------------------------------------------------------- stance dynamics
 def lagrangian_terms():
     """M(theta), C(theta, dtheta) dtheta, g(theta), E, X_g, dX_g for eq. (1)."""
     P = stance_points(th1, th2)
     masses = [(mH, P["hip"]), (m, P["m1"]), (m, P["m2"])]
-    T = sum(mi * (_vel(p, TH, DTH).T * _vel(p, TH, DTH))[0] for mi, p in masses) / 2
+    T = kinetic_energy(masses, TH, DTH)
     T += I * (dth1**2 + dth2**2) / 2
     V = g * sum(mi * p[1] for mi, p in masses)
     M = sp.Matrix(2, 2, lambda i, j: sp.diff(T, DTH[i], DTH[j]))
     M = M.applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
-    # Christoffel form of C(theta, dtheta) dtheta.
-    C_dth = sp.Matrix(
-        [
-            sum(
-                (sp.diff(M[i, j], TH[k]) - sp.diff(M[j, k], TH[i]) / 2) * DTH[j] * DTH[k]
-                for j in range(2)
-                for k in range(2)
-            )
-            for i in range(2)
-        ]
-    )
+    C_dth = christoffel(M, TH, DTH)
     grav = sp.Matrix([sp.diff(V, q) for q in TH])
     C_dth = C_dth.applyfunc(sp.simplify)
     grav = grav.applyfunc(sp.simplify)
     E = (DTH.T * M * DTH)[0] / 2 + V
-    Xg = sum(mi * p[0] for mi, p in masses) / M_TOTAL
+    Xg, Zg = com(masses)
     dXg = sp.Matrix([Xg]).jacobian(TH) * DTH
     F = contact_force(masses, TH, DTH, DDTH, g)
-    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, dXg=dXg[0], points=P, contact_force=F)
-
-
-def contact_force(masses, q, dq, ddq, grav):
-    """Ground reaction on the stance foot [N]: [along the slope (downhill), along its normal].
-
-    Newton for the whole robot, whose only external forces are gravity and the
-    contact force: F = sum_i m_i (a_i + grav z-hat), a_i = J_i ddq + (dJ_i/dt) dq.
-    A gait is realisable only while F_n > 0 and |F_t| / F_n stays below the
-    friction coefficient.
-    """
-    F = sp.zeros(2, 1)
-    for mi, r in masses:
-        J = r.jacobian(q)
-        a = J * ddq + (J * dq).jacobian(q) * dq
-        F += mi * (a + sp.Matrix([0, grav]))
-    return sp.Matrix([(T_DIR.T * F)[0], (N_DIR.T * F)[0]]).applyfunc(sp.expand)
+    return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, Zg=Zg, dXg=dXg[0], points=P, contact_force=F)
 
 
 def swing_clearance():
@@ -125,7 +87,7 @@ def extended_mass_matrix():
     for xi, zi, ti, dxi, dzi, dti in ((x1, z1, th1, dx1, dz1, dth1), (x2, z2, th2, dx2, dz2, dth2)):
         c = sp.Matrix([xi, zi])
         for mass, s in ((mH / 2, l - R), (m, a - R)):
-            v = _vel(c + s * unit(ti), Q, DQ)
+            v = vel(c + s * unit(ti), Q, DQ)
             T += mass * (v.T * v)[0] / 2
         T += I * dti**2 / 2
     return sp.Matrix(6, 6, lambda i, j: sp.simplify(sp.diff(T, DQ[i], DQ[j])))
@@ -222,6 +184,21 @@ def closed_form(N, sub):
 
 
 # ---------------------------------------------------------------- kernels
+TITLE = "Compass-like biped with semicircular feet: stance dynamics and heel-strike kernels."
+POINT_KEYS = ("c1", "hip", "m1", "m2", "c2")
+
+
+def layout() -> dict:
+    """Parameter, state and landmark layouts of generated/compass.py (field names of CompassParams)."""
+    from derive.codegen import layout as make
+
+    units = ("kg", "kg", "m", "m", "m", "m/s^2", "rad", "kg m^2")
+    fields = ("m_H", "m", "l", "a", "R", "g", "gamma", "I")
+    state = [("theta1", "rad"), ("theta2", "rad"), ("dtheta1", "rad/s"), ("dtheta2", "rad/s")]
+    points = ("stance_foot", "hip", "stance_mass", "swing_mass", "swing_foot")
+    return make(list(zip(fields, units)), state, points)
+
+
 def kernels():
     """Every kernel of generated/compass.py, in file order."""
     from derive.codegen import Arg, Kernel
@@ -235,7 +212,7 @@ def kernels():
 
     L = lagrangian_terms()
     P = L["points"]
-    pts = sp.Matrix([[P[k][0], P[k][1]] for k in ("c1", "hip", "m1", "m2", "c2")])
+    pts = sp.Matrix([[P[k][0], P[k][1]] for k in POINT_KEYS])
     Mbar, J, H, Hp = extended_mass_matrix(), impact_jacobian(), pre_impact_map(), post_impact_basis()
     blocks = [B.subs(LEVEL_IMPACT).applyfunc(_in_cos_alpha) for B in impact_blocks(Mbar, H, Hp)]
     blocks_c = [B.subs(sp.cos(alpha), c_alpha) for B in blocks]
@@ -255,6 +232,7 @@ def kernels():
         Kernel("energy", "Total mechanical energy E = T + V [J]; V = 0 at height Z = 0 (the contact point at theta1 = 0).", [th, dth, p], L["E"]),
         Kernel("com_x", "CoM X-position X_g of eq. (5) [m] (origin: contact point at theta1 = 0).", [th, p], L["Xg"]),
         Kernel("com_x_dot", "CoM X-velocity dX_g/dt of eq. (6) [m/s].", [th, dth, p], L["dXg"]),
+        Kernel("com_z", "CoM height Z_g [m] (origin as com_x).", [th, p], L["Zg"]),
         Kernel(
             "points",
             "Positions [m] (rows: stance foot centre, hip, stance-leg mass, swing-leg mass, swing foot centre; columns X, Z).",
