@@ -14,18 +14,22 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "semifoot_gen.errors": ["InputError", "KernelManifestError", "ParameterError", "WalkingError"],
+    "semifoot_gen.errors": ["CapabilityError", "InputError", "KernelManifestError", "ParameterError", "WalkingError"],
     "semifoot_gen.params": ["CompassParams"],
     "semifoot_gen.kneed_params": ["KneedParams"],
+    "semifoot_gen.models.registry": ["model_of", "models"],
     "semifoot_gen.dynamics": [
         "acceleration", "bias", "com_x", "com_x_dot", "contact_force", "energy", "gravity", "mass_matrix", "points",
     ],
-    "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values", "sv_sweep"],
-    "semifoot_gen.kneed": ["KneeStrike", "knee_strike"],
+    "semifoot_gen.impact": ["HeelStrike", "KneeStrike", "heel_strike", "impact_matrix", "impact_singular_values",
+                            "knee_strike", "sv_sweep"],
     "semifoot_gen.controllers": ["UVPDW", "Passive"],
-    "semifoot_gen.walking": ["Impacts", "Trajectory", "contact_forces", "simulate"],
-    "semifoot_gen.gait": ["ContactCheck", "Gait", "contact_check", "find_gait", "floquet_multipliers"],
-    "semifoot_gen.gaitmap": ["GaitFamily", "GaitMap", "continuation", "gait_map"],
+    "semifoot_gen.analysis.simulate": ["Events", "Impacts", "Trajectory", "simulate"],
+    "semifoot_gen.analysis.contact": ["ContactCheck", "contact_check", "contact_forces"],
+    "semifoot_gen.analysis.gait": ["Gait", "find_gait", "floquet_multipliers"],
+    "semifoot_gen.analysis.continuation": ["GaitFamily", "continuation"],
+    "semifoot_gen.analysis.gaitmap": ["GaitMap", "gait_map"],
+    "semifoot_gen.analysis.speed": ["SpeedDecomposition", "speed_decomposition"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_WHERE)

@@ -18,8 +18,8 @@ STAMP = "semifoot_sources.sha256"
 def sources_digest(*dirs: Path) -> str:
     h = hashlib.sha256()
     for d in dirs:
-        for path in sorted(d.glob("*.py")):
-            h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+        for path in sorted(d.rglob("*.py"), key=lambda q: q.relative_to(d).as_posix()):
+            h.update(path.relative_to(d).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
@@ -39,7 +39,7 @@ def refresh(runtime_dir: Path, generated_dir: Path) -> bool:
         pass
     try:
         cache.mkdir(exist_ok=True)
-        stale = list(cache.glob("*.nbi")) + list(cache.glob("*.nbc"))
+        stale = list(runtime_dir.rglob("__pycache__/*.nbi")) + list(runtime_dir.rglob("__pycache__/*.nbc"))
         for f in stale:
             f.unlink(missing_ok=True)
         stamp.write_text(digest)

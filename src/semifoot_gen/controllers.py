@@ -1,12 +1,10 @@
 """Hip controllers of the walkers: passive (u_H = 0) and UVPDW (eq. 4).
 
 A controller is a small frozen dataclass that validates itself against the
-parameters and packs into the float vector the numba right-hand side reads:
-
-    c = [kind, M g tan(phi), singular_threshold, min_alpha]
-
-(``min_alpha``, the heel-strike arming threshold, is filled in by the
-walker, see walking.py).
+parameters and packs into the float vector the compiled right-hand sides
+read (hybrid/layout.py: C_KIND, C_GAIN, C_SINGULAR, C_MIN_ALPHA, then the
+model's own options).  Every model's parameters have ``M``, ``g`` and
+``gamma``.
 """
 
 from __future__ import annotations
@@ -17,11 +15,8 @@ import math
 import numpy as np
 
 from semifoot_gen.errors import ParameterError
+from semifoot_gen.hybrid import layout as L
 from semifoot_gen.params import validate
-
-PASSIVE = 0
-UVPDW_KIND = 1
-C_LEN = 4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,7 +29,11 @@ class Passive:
         pass
 
     def vector(self, params, min_alpha: float) -> np.ndarray:
-        return np.array([PASSIVE, 0.0, 0.0, min_alpha])
+        return np.array([L.KIND_PASSIVE, 0.0, 0.0, min_alpha])
+
+    def energy_input(self, params, dX: float, dZ: float) -> float:
+        """Energy fed in over a CoM displacement (dX, dZ) [m]: M g times the vertical drop [J]."""
+        return -params.M * params.g * dZ
 
     def describe(self) -> str:
         return "Passive()"
@@ -68,10 +67,38 @@ class UVPDW:
             )
 
     def vector(self, params, min_alpha: float) -> np.ndarray:
-        return np.array([UVPDW_KIND, params.M * params.g * math.tan(self.phi), self.singular_threshold, min_alpha])
+        return np.array([L.KIND_UVPDW, params.M * params.g * math.tan(self.phi), self.singular_threshold, min_alpha])
+
+    def energy_input(self, params, dX: float, dZ: float) -> float:
+        """Energy fed in over a CoM displacement (dX, dZ) [m]: M g tan(phi) dX (eq. 2) [J]."""
+        return params.M * params.g * math.tan(self.phi) * dX
 
     def describe(self) -> str:
         return f"UVPDW(phi={self.phi})"
+
+
+@dataclasses.dataclass(frozen=True)
+class ConstantTorque:
+    """A constant hip torque u_H [N m]: evaluates a model's flow at sampled torques (contact forces)."""
+
+    u_H: float
+
+    name = "torque"
+
+    def __post_init__(self):
+        validate(self, lambda c: [])
+
+    def check(self, params) -> None:
+        pass
+
+    def vector(self, params, min_alpha: float) -> np.ndarray:
+        return np.array([L.KIND_TORQUE, self.u_H, 0.0, min_alpha])
+
+    def energy_input(self, params, dX: float, dZ: float) -> float:
+        return math.nan  # depends on the hip motion, not on the CoM displacement
+
+    def describe(self) -> str:
+        return f"ConstantTorque(u_H={self.u_H})"
 
 
 def _uvpdw_problems(c: UVPDW) -> list[str]:
@@ -83,8 +110,11 @@ def _uvpdw_problems(c: UVPDW) -> list[str]:
     return problems
 
 
+CONTROLLERS = (Passive, UVPDW, ConstantTorque)
+
+
 def controller_vector(controller, params, min_alpha: float) -> np.ndarray:
-    if not isinstance(controller, (Passive, UVPDW)):
+    if type(controller) not in CONTROLLERS:
         raise TypeError(f"controller must be Passive() or UVPDW(phi=...); got {controller!r}")
     controller.check(params)
     return controller.vector(params, min_alpha)

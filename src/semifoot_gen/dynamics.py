@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen.models import model_of
+from semifoot_gen.models.registry import model_of
 
 
 def _apply(params, kernel_name, shape, *vectors):
     model = model_of(params)
-    p = params.vector()
-    n = model.ndof
+    p = model.vector(params)
+    n = model.n_dof
     args, single = [], True
     for name, v in zip(("theta", "dtheta", "ddtheta"), vectors):
         arr, single = _checks.rows(v, n, name)
@@ -86,11 +86,11 @@ def contact_force(params, theta, dtheta, ddtheta):
 def points(params, theta):
     """Positions [m] of the model's landmarks (see the kernel's docstring), per row."""
     model = model_of(params)
-    return _apply(params, "points", (model.npoints, 2), theta)
+    return _apply(params, "points", (model.kernels.N_POINTS, 2), theta)
 
 
 def input_map(params) -> np.ndarray:
     """S of eq. (1) / (7): the hip torque acts on the stance leg and, reversed, the swing leg."""
-    s = np.zeros(model_of(params).ndof)
+    s = np.zeros(model_of(params).n_dof)
     s[0], s[1] = 1.0, -1.0
     return s

@@ -19,3 +19,7 @@ class WalkingError(RuntimeError):
     def __init__(self, message, result=None):
         super().__init__(message)
         self.result = result
+
+
+class CapabilityError(TypeError):
+    """The model has no such capability (e.g. no knee-strike); the message names both."""

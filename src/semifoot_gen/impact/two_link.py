@@ -1,4 +1,8 @@
-"""Inelastic heel-strike (Sec. III) and the singular values of N (Sec. IV).
+"""Inelastic heel-strike of the two-link model (Sec. III) and the singular values of N (Sec. IV).
+
+Every function here takes the parameters of the two-link impact model
+(CompassParams; a model's ``impact_model`` gives them, e.g. the locked kneed
+biped); the public, model-generic entry points are in semifoot_gen.impact.
 
 Two derivations of the same impact are kept side by side:
 
@@ -22,7 +26,6 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen._kernels import compass as K
 from semifoot_gen.errors import InputError
-from semifoot_gen.models import model_of
 
 HALF_PI = 0.5 * math.pi
 
@@ -135,20 +138,14 @@ def _sv_grid(Rs, alphas, p, s1, s2):
     cos_a = np.cos(alphas)
     for i in nb.prange(Rs.shape[0]):
         q = p.copy()
-        q[4] = Rs[i]
+        q[K.P_R] = Rs[i]
         blk = np.empty((3, 2, 2))
         for j in range(alphas.shape[0]):
             K.impact_blocks(cos_a[j], q, blk)
             s1[i, j], s2[i, j] = sym2_eigvals(*n_from_blocks(blk))
 
 
-# ------------------------------------------------------------------ public API
-def _compass_params(params):
-    """The two-link heel-strike model of a parameter set (Sec. III)."""
-    model = model_of(params)
-    return params if model.name == "compass" else params.heel_strike_params()
-
-
+# ------------------------------------------------------------------ two-link API
 def heel_strike(params, theta, dtheta) -> HeelStrike:
     """Inelastic heel-strike of eqs. (10)-(15) at pre-impact angles and rates.
 
@@ -157,9 +154,6 @@ def heel_strike(params, theta, dtheta) -> HeelStrike:
     angles are [theta2-, theta1-].  Kneed parameters use their locked
     two-link model (see :class:`semifoot_gen.KneedParams`).
     """
-    model = model_of(params)
-    if model.name != "compass":
-        return model.heel_strike(params, theta, dtheta)
     th, _ = _checks.rows(theta, 2, "theta")
     dth, _ = _checks.rows(dtheta, 2, "dtheta")
     if th.shape[0] != 1 or dth.shape[0] != 1:
@@ -181,7 +175,7 @@ def impact_matrix(params, alpha):
     impact configuration is theta = (gamma + alpha, gamma - alpha); N does not
     depend on gamma.
     """
-    p = _compass_params(params).vector()
+    p = params.vector()
     al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     flat = np.ascontiguousarray(al.reshape(-1))
     out = np.empty((flat.size, 2, 2))
@@ -195,7 +189,7 @@ def impact_singular_values(params, alpha):
     N is symmetric positive semi-definite, so its singular values are its
     eigenvalues (PAPER-NOTES 7).  Floats for a float alpha, arrays otherwise.
     """
-    p = _compass_params(params).vector()
+    p = params.vector()
     al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     flat = np.ascontiguousarray(al.reshape(-1))
     out = np.empty((flat.size, 2))
@@ -205,20 +199,19 @@ def impact_singular_values(params, alpha):
     return out[:, 0].reshape(al.shape), out[:, 1].reshape(al.shape)
 
 
-def sv_sweep(params, R, alpha):
+def sv_sweep(params, R, alpha, R_max=None):
     """sigma1, sigma2 of N on the grid R x alpha (Fig. 6), in parallel over the cores.
 
     R: 1-D array of foot radii in [0, l] m; alpha: 1-D array in [0, pi/2) rad.
     Returns two arrays of shape (len(R), len(alpha)).  Every other parameter
     comes from ``params``.
     """
-    hp = _compass_params(params)
-    Rs = np.ascontiguousarray(_checks.angles(R, "R", 0.0, hp.l, hi_open=False), dtype=np.float64)
+    hp = params
+    R_max = hp.l if R_max is None else R_max
+    Rs = np.ascontiguousarray(_checks.angles(R, "R", 0.0, R_max, hi_open=False), dtype=np.float64)
     al = np.ascontiguousarray(_checks.angles(alpha, "alpha", 0.0, HALF_PI), dtype=np.float64)
     if Rs.ndim != 1 or al.ndim != 1:
         raise InputError(f"R and alpha must be 1-D arrays; got shapes {Rs.shape} and {al.shape}")
-    if Rs.size:
-        params.replace(R=float(Rs.max()))  # the model's own range (the kneed foot must fit on the shank)
     s1 = np.empty((Rs.size, al.size))
     s2 = np.empty_like(s1)
     _sv_grid(Rs, al, hp.vector(), s1, s2)
@@ -235,7 +228,7 @@ def closed_form_R_eq_l(params, alpha):
     With I = 0 the point-mass-leg form is used, in which the factor m cancels
     (finite for McGeer's massless legs); with I > 0 the general form.
     """
-    hp = _compass_params(params)
+    hp = params
     al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     p = hp.replace(R=hp.l).vector()
     kernel = K.n_r_eq_l_point_legs if hp.I == 0.0 else K.n_r_eq_l
@@ -244,6 +237,25 @@ def closed_form_R_eq_l(params, alpha):
 
 def closed_form_alpha0(params) -> float:
     """Derived N_{alpha=0} of eqs. (39)-(40) [kg m^2] (point-mass-leg form when I = 0)."""
-    hp = _compass_params(params)
+    hp = params
     kernel = K.n_alpha0_point_legs if hp.I == 0.0 else K.n_alpha0
     return float(kernel(hp.vector()))
+
+
+def capabilities(impact_model, R_max) -> dict:
+    """The impact capabilities of a model whose heel-strike is the two-link model ``impact_model(params)``.
+
+    R_max(params): the largest foot radius the model allows (sweeps check R
+    against it before any work).
+    """
+
+    def sweep(params, R, alpha):
+        return sv_sweep(impact_model(params), R, alpha, R_max=R_max(params))
+
+    return {
+        "impact_matrix": lambda params, alpha: impact_matrix(impact_model(params), alpha),
+        "impact_singular_values": lambda params, alpha: impact_singular_values(impact_model(params), alpha),
+        "sv_sweep": sweep,
+        "closed_form_R_eq_l": lambda params, alpha: closed_form_R_eq_l(impact_model(params), alpha),
+        "closed_form_alpha0": lambda params: closed_form_alpha0(impact_model(params)),
+    }

@@ -30,8 +30,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen._kernels import kneed as K
 from semifoot_gen.errors import InputError
-from semifoot_gen.impact import HeelStrike, heel_strike_core
-from semifoot_gen.kneed_params import KneedParams
+from semifoot_gen.impact.two_link import HeelStrike, heel_strike_core
 
 KNEE_TOL = 1e-8  # rad (and rad/s, relative to the rates' size): how closely th3 = th2 must hold at an impact
 
@@ -94,8 +93,6 @@ def kneed_heel_strike_core(th, dth, hp):
 
 # ------------------------------------------------------------------ public API
 def _state(params, theta, dtheta, what):
-    if not isinstance(params, KneedParams):
-        raise TypeError(f"{what} takes KneedParams; got {type(params).__name__}")
     th, _ = _checks.rows(theta, 3, "theta")
     dth, _ = _checks.rows(dtheta, 3, "dtheta")
     if th.shape[0] != 1 or dth.shape[0] != 1:
@@ -103,7 +100,7 @@ def _state(params, theta, dtheta, what):
     return th[0], dth[0]
 
 
-def knee_strike(params: KneedParams, theta, dtheta) -> KneeStrike:
+def knee_strike(params, theta, dtheta) -> KneeStrike:
     """Inelastic knee-strike at theta = [th1, th2, th3] with th3 = th2 (within 1e-8 rad).
 
     dtheta = pre-impact rates [rad/s].  The returned state has the knee locked
@@ -118,7 +115,7 @@ def knee_strike(params: KneedParams, theta, dtheta) -> KneeStrike:
     return KneeStrike(th, dthp, float(dE), float(lam))
 
 
-def heel_strike(params: KneedParams, theta, dtheta) -> HeelStrike:
+def kneed_heel_strike(params, theta, dtheta) -> HeelStrike:
     """Heel-strike of the kneed biped with the swing knee locked (Sec. III two-link model).
 
     theta = [th1-, th2-, th3-] with th3- = th2- and dth3- = dth2- (the knee

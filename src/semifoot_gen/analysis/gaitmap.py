@@ -1,101 +1,35 @@
-"""Gait families: continuation in one parameter, R x phi maps in parallel, saving.
+"""R x phi gait maps of any registered model, in parallel, with saving.
 
-Continuation: the gait found at one parameter value is the Newton guess at the
-next (natural-parameter continuation); the family records each point's
-status, so a fold or a fall ends nothing but that point.
-
-Maps: each row (one R) is a continuation in phi; rows run on a pool of
-threads (the numba cores release the GIL), ``workers`` = 2 by default, with
-a tqdm progress bar over points.  Every point gets a status string; any
-exception in a point is recorded as "error: ..." and the sweep carries on.
+Each row (one R) is a continuation in phi (or, for a passive walker, in the
+slope gamma); rows run on a pool of threads (the compiled engine releases
+the GIL), ``workers`` = 2 by default, with a tqdm progress bar over points.
+Every point gets a status string; any failure in a point is recorded and the
+sweep carries on.  Unstable gaits are recorded where the family continues
+through them (``stable`` is a field, not a filter).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen.controllers import UVPDW, Passive
+from semifoot_gen.analysis.continuation import continuation, error_gait
+from semifoot_gen.analysis.gait import check_find_options, find_gait
+from semifoot_gen.controllers import UVPDW
 from semifoot_gen.errors import InputError
-from semifoot_gen.gait import Gait, find_gait
+from semifoot_gen.models.registry import model_of
 
 # A map trades the last digits for speed: integration rtol 1e-10 and Newton
-# tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11).
-MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10)
+# tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11); the default
+# search stops at the model's guesses (no anchor continuation per point).
+MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10, search="guesses")
 
 FIELDS = ("period", "step_length", "speed", "alpha", "energy_loss", "max_multiplier", "residual", "balance_residual")
-
-
-def _set(params, controller, name, value):
-    """(params, controller) with parameter ``name`` (a CompassParams field or 'phi') set."""
-    if name == "phi":
-        if not isinstance(controller, UVPDW):
-            raise InputError("continuation in phi needs a UVPDW controller")
-        return params, dataclasses.replace(controller, phi=float(value))
-    if name not in params.as_dict():
-        raise InputError(f"unknown continuation parameter {name!r}: use phi or one of {sorted(params.as_dict())}")
-    return params.replace(**{name: float(value)}), controller
-
-
-@dataclasses.dataclass(frozen=True)
-class GaitFamily:
-    """Gaits along one parameter; arrays index the values (NaN where no gait)."""
-
-    parameter: str
-    values: np.ndarray
-    gaits: tuple
-    status: np.ndarray  # str per value
-
-    def array(self, field: str) -> np.ndarray:
-        return np.array([getattr(g, field) if g.converged else math.nan for g in self.gaits])
-
-    @property
-    def states(self) -> np.ndarray:
-        return np.array([g.state if g.converged else np.full(4, np.nan) for g in self.gaits])
-
-    @property
-    def converged(self) -> np.ndarray:
-        return np.array([g.converged for g in self.gaits])
-
-
-def continuation(params, controller, parameter: str, values, guess=None, **find_kw) -> GaitFamily:
-    """Follow a gait family over ``values`` of ``parameter`` ('R', 'gamma', 'phi', ...).
-
-    ``guess`` starts the first point (a state or a Gait; default: find_gait's
-    own guesses).  After a failure the next point restarts from the last
-    converged gait.
-    """
-    vals = np.asarray(_checks.angles(values, parameter, -math.inf, math.inf), float)
-    if vals.ndim != 1 or vals.size == 0:
-        raise InputError(f"{parameter} values must be a non-empty 1-D array; got shape {vals.shape}")
-    gaits, status = [], []
-    last = guess
-    for v in vals:
-        try:
-            p, c = _set(params, controller, parameter, v)
-            g = find_gait(p, c, guess=last, **find_kw)
-            if not g.converged and last is not None and guess is None:
-                g2 = find_gait(p, c, **find_kw)
-                g = g2 if g2.converged else g
-        except InputError:
-            raise
-        except Exception as exc:  # noqa: BLE001  (a point's failure is data)
-            g = _error_gait(exc)
-        gaits.append(g)
-        status.append(g.status)
-        if g.converged:
-            last = g
-    return GaitFamily(parameter, vals, tuple(gaits), np.array(status))
-
-
-def _error_gait(exc) -> Gait:
-    nan = math.nan
-    return Gait(np.full(4, nan), nan, nan, nan, nan, nan, np.full(3, np.nan + 0j), math.inf, False,
-                f"error: {type(exc).__name__}", reason=str(exc))
 
 
 # ------------------------------------------------------------------ maps
@@ -108,7 +42,7 @@ class GaitMap:
     exists: np.ndarray  # bool: Newton converged
     stable: np.ndarray  # bool: exists and max |multiplier| < 1
     status: np.ndarray  # str per point
-    state: np.ndarray  # (nR, nphi, 4) post-impact state
+    state: np.ndarray  # (nR, nphi, n) post-impact full state of the model
     period: np.ndarray
     step_length: np.ndarray
     speed: np.ndarray
@@ -144,12 +78,12 @@ def _row(params, controller, r, phis, find_kw):
     p = params.replace(R=float(r))
     for ph in phis:
         try:
-            c = dataclasses.replace(controller, phi=float(ph)) if isinstance(controller, UVPDW) else controller
+            c = dataclasses.replace(controller, phi=float(ph))
             g = find_gait(p, c, guess=last, **find_kw) if last is not None else None
             if g is None or not g.converged:
                 g = find_gait(p, c, **find_kw)
-        except Exception as exc:  # noqa: BLE001
-            g = _error_gait(exc)
+        except Exception as exc:  # noqa: BLE001  (a point's failure is data)
+            g = error_gait(model_of(p), exc)
         out.append(g)
         last = g if g.converged else None
     return out
@@ -163,21 +97,23 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
     ``workers`` threads with a progress bar.  Other keywords go to
     :func:`find_gait` (defaults: ``MAP_FIND_DEFAULTS``).
     """
-    import time
-
     from tqdm import tqdm
 
+    model = model_of(params)
     find_kw = {**MAP_FIND_DEFAULTS, **find_kw}
-
-    Rs = np.asarray(_checks.angles(R, "R", 0.0, params.l, hi_open=False), float)
+    Rs = np.asarray(_checks.angles(R, "R", 0.0, math.inf, hi_open=False), float)
     ph = np.asarray(_checks.angles(phi, "phi", 0.0, math.pi / 4, lo_open=True), float)
     if Rs.ndim != 1 or ph.ndim != 1 or Rs.size == 0 or ph.size == 0:
         raise InputError(f"R and phi must be non-empty 1-D arrays; got shapes {Rs.shape} and {ph.shape}")
-    if not (isinstance(workers, int) and workers >= 1):
+    if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
         raise InputError(f"workers={workers!r} must be an integer >= 1")
+    params.replace(R=float(Rs.max()))  # the model's own range of R (ParameterError before any work)
     ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
-    base = params.replace(gamma=0.0) if isinstance(ctrl, UVPDW) else params
-    if isinstance(ctrl, Passive):
+    base = params
+    # options and the controller are checked once here, so a bad keyword is an error, not a map of errors
+    first = params.replace(R=float(Rs[0]), **({"gamma": float(ph[0])} if ctrl.name == "passive" else {}))
+    check_find_options(first, dataclasses.replace(ctrl, phi=float(ph[0])) if ctrl.name == "uvpdw" else ctrl, **find_kw)
+    if ctrl.name == "passive":
         # second axis = slope: run rows as continuations in gamma
         def row(r):
             fam = continuation(base.replace(R=float(r)), ctrl, "gamma", ph, **find_kw)
@@ -197,7 +133,7 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
     secs = time.perf_counter() - t0
     shape = (Rs.size, ph.size)
     arr = {k: np.full(shape, np.nan) for k in FIELDS}
-    state = np.full(shape + (4,), np.nan)
+    state = np.full(shape + (model.n_state,), np.nan)
     exists = np.zeros(shape, bool)
     status = np.empty(shape, dtype=object)
     for i, rr in enumerate(rows):

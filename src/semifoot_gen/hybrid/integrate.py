@@ -1,37 +1,15 @@
 """Adaptive DOP853 integration with event location, inside numba, for any model.
 
-Design
-------
-The integrator knows nothing about bipeds.  A model supplies three
-``numba.cfunc`` functions with fixed signatures (``RHS_SIG``, ``EVENT_SIG``,
-``CHECK_SIG``); numba types a cfunc argument as a first-class ``FunctionType``,
-so the integrator is compiled once per signature, not once per model, and its
-machine code is cached on disk (a jitted *dispatcher* passed as an argument
-would force a recompilation in every process):
-
-``rhs(t, y, p, c, dy) -> int``
-    fills dy = f(t, y) for a state y of any length n; p holds the model's
-    parameters, c the controller's.  Returns 0, or a nonzero code that
-    aborts the integration (for example a singular controller).
-``event(t, y, p, c) -> float``
-    the guard; the event is the first crossing from > 0 to <= 0 while armed
-    (c may also carry the guard's settings, e.g. the arming threshold).
-``check(t, y, p, c) -> int``
-    called after every accepted step: 0 = running, event not armed;
-    1 = running, event armed; a negative value ends the run with that
-    status (for example "fell").
-
-:func:`integrate_event` is the only entry point: it takes the three
-functions as arguments, integrates from (t0, y0) until the event, a check failure, an abort
-code from rhs, t_max or a step-size underflow, and optionally records every
-accepted step.  A model's hybrid loop (impact map, leg swap, step counting)
-lives in the model's module and calls it once per phase: the compass walker
-in ``walking.py``, and a kneed walker can call it once per phase with its own
-rhs/event/check (a knee-strike and a heel-strike guard are two events).
-
-Callers in numba must receive the cfuncs as arguments (a jitted function
-that refers to a cfunc as a *global* cannot be cached: "dynamic globals");
-the Python wrappers pass them in.
+The integrator knows nothing about bipeds: the model's flow, guard and check
+arrive as ``numba.cfunc`` arguments with the signatures of
+:mod:`semifoot_gen.hybrid.layout` (numba types a cfunc argument as a
+first-class ``FunctionType``, so this is compiled once, not once per model,
+and its machine code is cached on disk; a jitted dispatcher passed as an
+argument would force a recompilation in every process, and a cfunc used as a
+*global* cannot be cached).  :func:`integrate_event` integrates one phase of
+one mode from (t0, y0) until the armed guard crosses zero downwards, a check
+failure, an abort code from rhs, t_max, ``max_steps`` integrator steps or a
+step-size underflow, and optionally records every accepted step.
 
 Method: the 8th-order Dormand-Prince pair with the 5th/3rd-order error
 estimate and step control of Hairer, Norsett & Wanner (as in
@@ -51,24 +29,16 @@ import math
 
 import numba as nb
 import numpy as np
-from numba import types as T
 
-from semifoot_gen import _dop853_tableau as TB
+from semifoot_gen.hybrid import dop853_tableau as TB
 
-_ARR = T.float64[::1]
-RHS_SIG = T.int64(T.float64, _ARR, _ARR, _ARR, _ARR)
-EVENT_SIG = T.float64(T.float64, _ARR, _ARR, _ARR)
-CHECK_SIG = T.int64(T.float64, _ARR, _ARR, _ARR)
-RhsType = T.FunctionType(RHS_SIG)
-EventType = T.FunctionType(EVENT_SIG)
-CheckType = T.FunctionType(CHECK_SIG)
-
-# Integration outcomes (the model maps them to its own statuses).
+# Integration outcomes (the walk loop turns them into engine statuses).
 EVENT = 0  # the guard crossed while armed
 T_MAX = 1  # no event before t_max
 UNDERFLOW = 2  # step size fell below 1e-14 * max(1, |t|), or the state is not finite
 ABORT = 3  # rhs returned a nonzero code (stored in the result)
 CHECK = 4  # check returned a negative code (stored in the result)
+LIMIT = 5  # max_steps integrator steps (accepted or rejected) without an event
 
 EVENT_TOL = 1e-14
 
@@ -85,7 +55,7 @@ ERR_EXP = -1.0 / 8.0
 
 
 @nb.njit(cache=True, nogil=True)
-def rk_step(rhs, t, y, h, p, c, K, ytmp, ynew):
+def rk_step(rhs, mode, t, y, h, p, c, K, ytmp, ynew):
     """One DOP853 step of length h from (t, y) with K[0] = f(t, y) given.
 
     Fills K[1:12], ynew and K[12] = f(t + h, ynew).  Returns the rhs code
@@ -98,7 +68,7 @@ def rk_step(rhs, t, y, h, p, c, K, ytmp, ynew):
             for j in range(s):
                 acc += _A[s, j] * K[j, i]
             ytmp[i] = y[i] + h * acc
-        code = rhs(t + _C[s] * h, ytmp, p, c, K[s])
+        code = rhs(mode, t + _C[s] * h, ytmp, p, c, K[s])
         if code != 0:
             return code
     for i in range(n):
@@ -106,7 +76,7 @@ def rk_step(rhs, t, y, h, p, c, K, ytmp, ynew):
         for j in range(_NS):
             acc += _B[j] * K[j, i]
         ynew[i] = y[i] + h * acc
-    return rhs(t + h, ynew, p, c, K[_NS])
+    return rhs(mode, t + h, ynew, p, c, K[_NS])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -156,11 +126,11 @@ def _grow(ts, ys, n):
 
 
 @nb.njit(cache=True, nogil=True)
-def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, record):
-    """Integrate y' = rhs until the armed guard crosses zero downwards.
+def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_max, max_steps, record):
+    """Integrate y' = rhs(mode, ...) until the armed guard crosses zero downwards.
 
     Returns (outcome, code, t_end, y_end, ts, ys, n_rec, n_steps):
-    outcome one of EVENT, T_MAX, UNDERFLOW, ABORT, CHECK; code the rhs or
+    outcome one of EVENT, T_MAX, UNDERFLOW, ABORT, CHECK, LIMIT; code the rhs or
     check code for ABORT and CHECK; (t_end, y_end) the event state (or the
     last state reached); ts[:n_rec], ys[:n_rec] the accepted steps including
     both ends when ``record`` (else only the end); n_steps the accepted steps.
@@ -179,19 +149,23 @@ def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, r
     ts[0] = t
     ys[0] = y
     nrec = 1
-    code = rhs(t, y, p, c, K[0])
+    code = rhs(mode, t, y, p, c, K[0])
     if code != 0:
         return ABORT, code, t, y, ts, ys, nrec, 0
     h = min(initial_step(y, K[0], rtol, atol), h_max)
-    g_old = event(t, y, p, c)
+    g_old = event(mode, t, y, p, c)
     nsteps = 0
+    tries = 0
     while True:
+        tries += 1
+        if tries > max_steps:
+            return LIMIT, 0, t, y, ts, ys, nrec, nsteps
         if t >= t_max:
             return T_MAX, 0, t, y, ts, ys, nrec, nsteps
         h = min(h, t_max - t, h_max)
         if h < 1e-14 * max(1.0, abs(t)):
             return UNDERFLOW, 0, t, y, ts, ys, nrec, nsteps
-        code = rk_step(rhs, t, y, h, p, c, K, ytmp, ynew)
+        code = rk_step(rhs, mode, t, y, h, p, c, K, ytmp, ynew)
         if code != 0:
             # A stage hit a singular point: retry smaller, give up when tiny.
             if h > 1e-10 * max(1.0, abs(t)):
@@ -208,8 +182,8 @@ def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, r
         # accepted
         nsteps += 1
         t_new = t + h
-        st = check(t_new, ynew, p, c)
-        g_new = event(t_new, ynew, p, c)
+        st = check(mode, t_new, ynew, p, c)
+        g_new = event(mode, t_new, ynew, p, c)
         if st == 1 and g_old > 0.0 and g_new <= 0.0:
             # Illinois on s in (0, h]: trial states are fresh steps from (t, y).
             a, fa = 0.0, g_old
@@ -222,10 +196,10 @@ def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, r
                     s = 0.5 * (a + b)
                 for i in range(n):
                     Ktry[0, i] = K[0, i]
-                code = rk_step(rhs, t, y, s, p, c, Ktry, ytmp, ytry)
+                code = rk_step(rhs, mode, t, y, s, p, c, Ktry, ytmp, ytry)
                 if code != 0:
                     return ABORT, code, t, y, ts, ys, nrec, nsteps
-                fs = event(t + s, ytry, p, c)
+                fs = event(mode, t + s, ytry, p, c)
                 if fs > 0.0:
                     a, fa = s, fs
                     if side == -1:
@@ -242,7 +216,7 @@ def integrate_event(rhs, event, check, t0, y0, p, c, t_max, rtol, atol, h_max, r
                 # bracket collapsed first: take the state on the far side of the guard
                 for i in range(n):
                     Ktry[0, i] = K[0, i]
-                rk_step(rhs, t, y, b, p, c, Ktry, ytmp, ytry)
+                rk_step(rhs, mode, t, y, b, p, c, Ktry, ytmp, ytry)
                 s = b
             t_ev = t + s
             if record:

@@ -12,7 +12,8 @@ R_ref = 0 (point feet) by default.
 The "stance" and "collision" walkers are hybrid models that split the two
 effects: the stance dynamics (M, C, g, X_g and the UVPDW torque) use one
 radius, the heel-strike map (eqs. 10-15) the other; the guard does not depend
-on R (walking.py).  The speed gains v - v0 of the split walkers, as shares of
+on R (models/compass.py).  Any model whose heel-strike takes impact_params
+(every registered one) can be split this way.  The speed gains v - v0 of the split walkers, as shares of
 the full walker's gain, say how much of the gain each effect carries;
 1 - share_stance - share_collision is the interaction.
 """
@@ -22,8 +23,10 @@ from __future__ import annotations
 import dataclasses
 import numpy as np
 
+import math
+
 from semifoot_gen import _checks
-from semifoot_gen.gait import find_gait
+from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.errors import InputError
 
 
@@ -111,9 +114,10 @@ def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find
     point-foot gait (the law of eq. 4 turns singular), so it needs R_ref > 0.
     The base gait must exist (else InputError).
     """
-    R = np.asarray(_checks.angles(R_values, "R", 0.0, params.l, hi_open=False), float)
+    R = np.asarray(_checks.angles(R_values, "R", 0.0, math.inf, hi_open=False), float)
     if R.ndim != 1 or R.size == 0:
         raise InputError(f"R_values must be a non-empty 1-D array; got shape {R.shape}")
+    params.replace(R=float(R.max()))  # the model's own range of R, before any work
     p0 = params.replace(R=float(R_ref))
     base = find_gait(p0, controller, **find_kw)
     if not base.converged:

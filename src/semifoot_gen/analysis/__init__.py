@@ -1,0 +1,1 @@
+"""Model-generic analyses on the hybrid engine: simulation, gaits, continuation, maps, contact, speed."""

@@ -1,0 +1,82 @@
+"""Contact forces along a run and the contact check of a gait, for any model with a contact-force kernel."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from semifoot_gen.analysis.engine import prepare
+from semifoot_gen.analysis.simulate import Trajectory, simulate
+from semifoot_gen.controllers import ConstantTorque
+from semifoot_gen.errors import InputError
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid.loop import rates
+from semifoot_gen.models.registry import model_of
+
+
+def contact_forces(params, traj: Trajectory) -> np.ndarray:
+    """(N, 2) ground reaction on the stance foot along a trajectory [N]: [along the slope, normal].
+
+    The accelerations come from each sample's own mode (a locked knee stays
+    locked) with the sampled hip torque, so this holds for any controller.
+    The stance foot stays down only while the normal part is > 0 and rolls
+    without slipping only while |along| / normal is below the friction
+    coefficient.
+    """
+    model = model_of(params)
+    model.capability("contact_force")
+    K, nd = model.kernels, model.n_dof
+    Y = np.ascontiguousarray(traj.state)
+    MS = np.ascontiguousarray(np.column_stack([traj.phase, traj.step]).astype(np.int64))
+    eng = prepare(params, ConstantTorque(0.0))
+    F = np.empty((Y.shape[0], 2))
+    p = model.vector(params)
+    for i in range(Y.shape[0]):
+        c = eng.c.copy()
+        c[L.C_GAIN] = traj.u_H[i]
+        dy = rates(model.funcs[0], Y[i : i + 1], MS[i : i + 1], eng.p, c)[0]
+        K.contact_force(Y[i, :nd].copy(), Y[i, nd:].copy(), np.ascontiguousarray(dy[nd:]), p, F[i])
+    return F
+
+
+class ContactCheck(NamedTuple):
+    """Is a gait realisable by a foot that can only push on the ground? (:func:`contact_check`)"""
+
+    min_normal_force: float  # [N] smallest ground reaction normal to the slope over the step
+    max_friction_ratio: float  # max |along| / normal over the step: the friction the rolling needs
+    normal_impulse: float  # [N s] ground impulse normal to the slope at heel-strike
+    trailing_lift_speed: float  # [m/s] the trailing foot's speed away from the ground just after heel-strike
+
+    @property
+    def ok(self) -> bool:
+        """The ground pushes throughout and the trailing foot leaves it; friction is not judged."""
+        return self.min_normal_force > 0.0 and self.normal_impulse > 0.0 and self.trailing_lift_speed > 0.0
+
+
+def contact_check(params, controller, gait, impact_params=None, **model_options) -> ContactCheck:
+    """Contact forces over one step of a gait of any model (contact_forces, Impacts.ground_impulse).
+
+    The gait model assumes the stance foot stays on the ground, the ground
+    impulse at heel-strike pushes and the trailing foot lifts off at once (no
+    double support); this says whether the found gait honours that.  The
+    trailing foot's contact point moves away from the ground as fast as its
+    foot centre does, taken from dq+ = H+ w+ of the two-link impact model.
+    """
+    from semifoot_gen._kernels import compass as KC
+
+    if not gait.converged:
+        raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
+    model = model_of(params)
+    tr = simulate(params, controller, gait.state, steps=1, impact_params=impact_params, **model_options)
+    F = contact_forces(params, tr)
+    Fn = F[:, 1]
+    J = tr.impacts.ground_impulse(params.gamma)
+    two_link = model.impact_model(params if impact_params is None else impact_params)
+    Hp = np.empty((6, 2))
+    KC.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
+    w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
+    v_trailing = (Hp @ w)[0:2]
+    n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])
+    return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]), float(n_dir @ v_trailing))

@@ -1,0 +1,268 @@
+"""Period-1 gaits of any registered model: Newton on the step map, Floquet multipliers, gait metrics.
+
+The Poincaré section sits just after the heel-strike; the model's
+``to_full`` / ``to_section`` map between its points and the full state
+(hybrid/newton.py).  A gait is a fixed point of the step map P, found by the
+one compiled Newton solver; the multipliers are the eigenvalues of the
+central-difference DP(x*) (step fd_step relative); stable when all have
+modulus < 1.  Without a guess, :func:`find_gait` searches in the documented
+order of analysis/search.py.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from numbers import Integral, Real
+
+import numpy as np
+
+from semifoot_gen import _checks
+from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, prepare
+from semifoot_gen.analysis.metrics import step_metrics
+from semifoot_gen.analysis.simulate import events_of
+from semifoot_gen.errors import InputError
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import newton as NW
+from semifoot_gen.hybrid.loop import walk
+
+SCHEMES = {"forward": NW.FORWARD, "central": NW.CENTRAL}
+
+
+@dataclasses.dataclass(frozen=True)
+class Gait:
+    """A period-1 gait (or a failed search: ``converged`` False and ``reason``).
+
+    state          post-impact full state of the model (rad, rad/s), e.g. [theta1, theta2, dtheta1, dtheta2]
+    period         step period [s]
+    step_length    advance of the contact point along the ground per step [m]
+    speed          step_length / period [m/s]
+    alpha          half inter-leg angle at heel-strike, eq. (19) [rad]
+    energy_loss    |Delta E| of every impact of the step (heel-strike, and knee-strike for the kneed walker) [J]
+    multipliers    eigenvalues of the step map's Jacobian on the section (complex, by decreasing modulus)
+    residual       max |P(x) - x| at the returned state
+    converged      Newton reached the tolerance
+    status         "converged" or why not ("step_failed: fell", "max_iterations", ...)
+    com_advance    CoM advance per step: X for UVPDW, along the slope for passive [m]
+    energy_input   energy fed in per step: M g tan(phi) dX_g (UVPDW) or M g (vertical CoM drop) (passive) [J]
+    balance_residual  energy_input - energy_loss [J] (0 on a steady gait)
+    jacobian       DP(x*) on the section
+    iterations     Newton iterations of the last solve
+    reason         why the search failed ("" when converged)
+    pre_impact     the full state just before heel-strike
+    loss_fraction  heel-strike loss over the pre-impact kinetic energy (of the impact model)
+    heel_strike_loss  |Delta E_hs| per step [J]
+    knee_strike_loss  |Delta E| of the knee-strike per step [J]; NaN for models without a knee (by design)
+    model          the registered model's name
+    found_by       how the search found it ("guess", "newton from guess 2", "continuation from ...")
+    """
+
+    state: np.ndarray
+    period: float
+    step_length: float
+    speed: float
+    alpha: float
+    energy_loss: float
+    multipliers: np.ndarray
+    residual: float
+    converged: bool
+    status: str
+    com_advance: float = math.nan
+    energy_input: float = math.nan
+    balance_residual: float = math.nan
+    jacobian: np.ndarray = None
+    iterations: int = 0
+    reason: str = ""
+    pre_impact: np.ndarray = None
+    loss_fraction: float = math.nan
+    heel_strike_loss: float = math.nan
+    knee_strike_loss: float = math.nan
+    model: str = ""
+    found_by: str = ""
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.converged and np.max(np.abs(self.multipliers)) < 1.0)
+
+    @property
+    def max_multiplier(self) -> float:
+        return float(np.max(np.abs(self.multipliers))) if self.converged else math.nan
+
+
+def failed_gait(model, state, status, reason, residual=math.inf, iterations=0) -> Gait:
+    nan = math.nan
+    return Gait(np.asarray(state, float), nan, nan, nan, nan, nan, np.full(model.n_section, np.nan + 0j),
+                float(residual), False, status, reason=reason, iterations=int(iterations), model=model.name)
+
+
+class Solver:
+    """The compiled Newton solver bound to one validated engine and one set of Newton options."""
+
+    def __init__(self, eng, tol, max_iter, fd_step, scheme, halvings):
+        self.eng, self.model = eng, eng.model
+        self.tol, self.max_iter, self.fd, self.scheme, self.halvings = tol, max_iter, fd_step, scheme, halvings
+
+    def _args(self):
+        m = self.model
+        return (*m.funcs[:6],)
+
+    def section(self, y) -> np.ndarray:
+        return NW.section_of(self.model.funcs[5], np.ascontiguousarray(y, float), self.eng.p, self.model.n_section)
+
+    def full(self, x) -> np.ndarray:
+        return NW.full_of(self.model.funcs[4], np.ascontiguousarray(x, float), self.eng.p, self.model.n_state)
+
+    def settle(self, x0, steps) -> np.ndarray:
+        """The section point after walking up to ``steps`` steps from x0 (x0 if not one step was walked)."""
+        e = self.eng
+        y0 = self.full(x0)
+        status, k, T, Y, MS, EV = walk(*e.funcs, y0, e.p, e.c, int(steps), e.opts, self.model.n_aux, False)
+        if k < 1:
+            return x0
+        return self.section(EV[EV.shape[0] - 1, L.EV_Y + self.model.n_state : L.EV_Y + 2 * self.model.n_state])
+
+    def jacobian(self, x, fd=None):
+        e, m = self.eng, self.model
+        return NW.jacobian(*self._args(), x, x, e.p, e.c, e.opts, m.n_state, m.n_aux,
+                           self.fd if fd is None else fd, NW.CENTRAL)
+
+    def solve(self, x0, found_by="") -> Gait:
+        e, m = self.eng, self.model
+        outcome, wst, x, res, its = NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts,
+                                             m.n_state, m.n_aux, self.tol, self.max_iter, self.fd, self.scheme, self.halvings)
+        if outcome != NW.CONVERGED:
+            why = NW.NEWTON_NAMES[outcome]
+            if outcome == NW.STEP_FAILED or (outcome == NW.NO_PROGRESS and wst != L.WALKED):
+                why = f"{why}: {m.status_name(wst)}"
+            return failed_gait(m, self.full(x), why, f"Newton did not converge ({why}) after {its} iterations, "
+                               f"residual {res:.3g}", res, its)
+        return self.finish(x, its, found_by)
+
+    def finish(self, x, its, found_by) -> Gait:
+        e, m = self.eng, self.model
+        y0 = self.full(x)
+        sj, J = self.jacobian(x)
+        status, k, T, Y, MS, EV = walk(*e.funcs, y0, e.p, e.c, 1, e.opts, m.n_aux, False)
+        if sj != L.WALKED or status != L.WALKED:
+            bad = m.status_name(sj if sj != L.WALKED else status)
+            return failed_gait(m, y0, "step_failed: " + bad, "a probe of the converged state failed", math.inf, its)
+        ev = events_of(m, EV)
+        xn = self.section(ev.state_plus[-1])
+        mult = np.linalg.eigvals(J).astype(complex)
+        mult = mult[np.argsort(-np.abs(mult))]
+        met = step_metrics(m, e.params, e.controller, e.impact_params, y0, ev)
+        return Gait(y0, met["period"], met["step_length"], met["speed"], met["alpha"], met["energy_loss"], mult,
+                    float(np.max(np.abs(xn - x))), True, "converged", met["com_advance"], met["energy_input"],
+                    met["balance_residual"], J, int(its), "", met["pre_impact"], met["loss_fraction"],
+                    met["heel_strike_loss"], met["knee_strike_loss"], m.name, found_by)
+
+
+def newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings) -> list[str]:
+    out = []
+    if isinstance(tol, bool) or not (isinstance(tol, Real) and math.isfinite(tol) and tol > 0):
+        out.append(f"tol={tol!r} must be a finite number > 0")
+    for name, v, lo in (("max_iter", max_iter, 1), ("settle_steps", settle_steps, 0), ("halvings", halvings, 0)):
+        if isinstance(v, bool) or not (isinstance(v, Integral) and lo <= v <= 10_000):
+            out.append(f"{name}={v!r} must be an integer in [{lo}, 10000]")
+    if isinstance(fd_step, bool) or not (isinstance(fd_step, Real) and 0 < fd_step < 0.1):
+        out.append(f"fd_step={fd_step!r} must be a number in (0, 0.1) (relative finite-difference step)")
+    if jacobian not in SCHEMES:
+        out.append(f"jacobian={jacobian!r} must be one of {sorted(SCHEMES)}")
+    return out
+
+
+def solver(params, controller, *, impact_params=None, tol=1e-11, max_iter=40, fd_step=1e-6, rtol=1e-12, atol=1e-13,
+           min_alpha=0.01, t_max=10.0, h_max=0.05, max_steps=MAX_STEPS_PER_PHASE, settle_steps=20,
+           jacobian="forward", halvings=11, model_options=None) -> Solver:
+    """A validated :class:`Solver` (every problem with the options in one InputError)."""
+    eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
+                  min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
+    problems = newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings)
+    if problems:
+        raise InputError("invalid gait-search options: " + "; ".join(problems))
+    return Solver(eng, float(tol), int(max_iter), float(fd_step), SCHEMES[jacobian], int(halvings))
+
+
+def section_point(slv: Solver, guess, name="guess") -> np.ndarray:
+    """A guess (a Gait, a full state or a section point) as a section point."""
+    m = slv.model
+    if isinstance(guess, Gait):
+        guess = guess.state
+    arr = np.asarray(guess, dtype=float) if not isinstance(guess, (str, bytes)) else np.array([np.nan])
+    if arr.ndim != 1 or arr.shape[0] not in (m.n_state, m.n_section):
+        raise InputError(f"{name} must be a post-impact state of shape ({m.n_state},) [{', '.join(m.state_names)}] "
+                         f"or a section point of shape ({m.n_section},); got shape {arr.shape}")
+    _checks.finite(arr, name)
+    return slv.section(arr) if arr.shape[0] == m.n_state else arr.copy()
+
+
+def find_gait(params, controller, guess=None, *, impact_params=None, tol: float = 1e-11, max_iter: int = 40,
+              fd_step: float = 1e-6, rtol: float = 1e-12, atol: float = 1e-13, min_alpha: float = 0.01,
+              t_max: float = 10.0, h_max: float = 0.05, settle_steps: int = 20, jacobian: str = "forward",
+              halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full", **model_options) -> Gait:
+    """The period-1 gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
+
+    ``guess``: a post-impact state, a section point or a :class:`Gait`
+    (continuation).  Without one, the search of analysis/search.py:
+    Newton from the model's guesses; walking ``settle_steps`` steps from them
+    first (a stable gait attracts); and (``search="full"``, the default; not
+    with ``"guesses"``) continuation from the model's anchor walkers.  Never
+    raises for a gait that is not found: the result has ``converged`` False
+    and the reason.  ``jacobian`` ("forward" or "central") and ``halvings``
+    set Newton's finite-difference scheme and step-halving rule.  Model
+    options (kneed: scuff_tol, allow_scuff) are keywords.
+    """
+    from semifoot_gen.analysis import search as S
+
+    kw = dict(impact_params=impact_params, tol=tol, max_iter=max_iter, fd_step=fd_step, rtol=rtol, atol=atol,
+              min_alpha=min_alpha, t_max=t_max, h_max=h_max, max_steps=max_steps, settle_steps=settle_steps,
+              jacobian=jacobian, halvings=halvings, model_options=model_options)
+    slv = check_find_options(params, controller, search=search, **kw)
+    if guess is not None:
+        return slv.solve(section_point(slv, guess), "guess")
+    return S.default_search(slv, int(settle_steps), search, kw)
+
+
+def check_find_options(params, controller, *, search="full", **kw) -> Solver:
+    """Validate find_gait's options (InputError listing every problem) and return the bound solver.
+
+    Keywords other than the solver's are model options.
+    """
+    from semifoot_gen.analysis.search import SEARCHES
+
+    if search not in SEARCHES:
+        raise InputError(f"search={search!r} must be one of {SEARCHES}")
+    if "model_options" not in kw:
+        kw = _split(kw)
+    return solver(params, controller, **kw)
+
+
+def floquet_multipliers(params, controller, state, fd_step=1e-6, **kw) -> np.ndarray:
+    """Eigenvalues of the central-difference step-map Jacobian at a post-impact state (by decreasing modulus)."""
+    slv = solver(params, controller, fd_step=fd_step, **_split(kw))
+    x = section_point(slv, state, "state")
+    sj, J = slv.jacobian(x)
+    if sj != L.WALKED:
+        raise InputError(f"the step map fails near this state ({slv.model.status_name(sj)}) with fd_step={fd_step}")
+    mult = np.linalg.eigvals(J).astype(complex)
+    return mult[np.argsort(-np.abs(mult))]
+
+
+def step_map_full(params, controller, state, **kw):
+    """P applied once to a post-impact state; returns (status name, next post-impact full state)."""
+    slv = solver(params, controller, **_split(kw))
+    x = section_point(slv, state, "state")
+    e, m = slv.eng, slv.model
+    st, xn = NW.step_map(*slv._args(), x, e.p, e.c, e.opts, m.n_state, m.n_aux)
+    return m.status_name(st), slv.full(xn)
+
+
+_SOLVER_KEYS = {"impact_params", "tol", "max_iter", "rtol", "atol", "min_alpha", "t_max", "h_max", "max_steps",
+                "settle_steps", "jacobian", "halvings"}
+
+
+def _split(kw) -> dict:
+    """Solver keywords and the rest as model options (unknown names are refused by prepare)."""
+    out = {k: v for k, v in kw.items() if k in _SOLVER_KEYS}
+    out["model_options"] = {k: v for k, v in kw.items() if k not in _SOLVER_KEYS}
+    return out

@@ -1,0 +1,47 @@
+"""Gait metrics of one step of any model, from its events (analysis/simulate.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from semifoot_gen.analysis.simulate import Events
+
+
+def step_metrics(model, params, controller, impact_params, y0, ev: Events) -> dict:
+    """Period, lengths, losses, energy balance and the pre-impact state of the step starting at y0.
+
+    ev: the events of that one step (its last is the heel-strike).  Lengths
+    from the model's landmarks (PT_STANCE_FOOT, PT_SWING_FOOT) and CoM kernels,
+    all in the step's stance frame.
+    """
+    K = model.kernels
+    p = model.vector(params)
+    nd = model.n_dof
+    hs = ev.of("heel_strike")
+    ym = hs.state_minus[-1]
+    thm, thp = np.ascontiguousarray(ym[:nd]), np.ascontiguousarray(y0[:nd])
+    P = np.empty((K.N_POINTS, 2))
+    K.points(thm, p, P)
+    landing = P[K.PT_SWING_FOOT].copy()
+    K.points(thp, p, P)
+    start_foot = P[K.PT_STANCE_FOOT].copy()
+    gam = params.gamma
+    tang = np.array([math.cos(gam), -math.sin(gam)])
+    step_length = float(tang @ (landing - start_foot))
+    dX = K.com_x(thm, p) - K.com_x(thp, p)
+    dZ = K.com_z(thm, p) - K.com_z(thp, p)
+    # passive walkers advance along the slope; UVPDW along the level ground (gamma = 0 then)
+    advance = float(tang @ np.array([dX, dZ]))
+    loss = -float(ev.energy_change.sum())
+    heel = -float(hs.energy_change[-1])
+    inp = float(controller.energy_input(params, dX, dZ))
+    pi = model.vector(impact_params)
+    kin = K.energy(thm, np.ascontiguousarray(ym[nd:]), pi) - K.energy(thm, np.zeros(nd), pi)
+    period = float(hs.t[-1])
+    other = {k: -float(ev.of(k).energy_change.sum()) for k in model.events if k != "heel_strike"}
+    return dict(period=period, step_length=step_length, speed=step_length / period,
+                alpha=0.5 * float(ym[K.X_THETA1] - ym[K.X_THETA2]), energy_loss=loss, com_advance=advance,
+                energy_input=inp, balance_residual=inp - loss, pre_impact=ym.copy(), loss_fraction=heel / kin,
+                heel_strike_loss=heel, knee_strike_loss=other.get("knee_strike", math.nan))

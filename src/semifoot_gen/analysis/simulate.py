@@ -1,0 +1,232 @@
+"""Hybrid simulation of any registered model: its modes, resets, statuses and outputs (hybrid/loop.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, check_steps, full_state, prepare
+from semifoot_gen.errors import WalkingError
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid.loop import outputs, walk
+
+
+@dataclasses.dataclass(frozen=True)
+class Events:
+    """Every reset of a run, in order (knee-strikes, heel-strikes, ...)."""
+
+    kind: np.ndarray  # event name per row (the model's ``events`` of the mode that ended)
+    t: np.ndarray  # [s]
+    step: np.ndarray  # index of the step the event belongs to
+    state_minus: np.ndarray  # (k, n) full state before the reset
+    state_plus: np.ndarray  # (k, n) full state after it (legs swapped after a heel-strike)
+    energy_change: np.ndarray  # Delta E [J], <= 0
+    impulse: np.ndarray  # (k, n_aux - 1) the model's impulses (heel-strike: lambda_I of eq. 13 [N s])
+
+    def of(self, kind: str) -> "Events":
+        """The rows of one kind of event."""
+        sel = self.kind == kind
+        return Events(*(getattr(self, f.name)[sel] for f in dataclasses.fields(self)))
+
+
+@dataclasses.dataclass(frozen=True)
+class Impacts:
+    """Heel-strikes of a run, one row per step (legs swapped after each); angles [theta1 stance, theta2 swing]."""
+
+    t: np.ndarray  # time of the heel-strike [s]
+    theta_minus: np.ndarray  # (k, 2) pre-impact stance and swing angles [rad]
+    dtheta_minus: np.ndarray  # (k, 2) pre-impact rates [rad/s]
+    dtheta_plus: np.ndarray  # (k, 2) post-impact rates, legs swapped [rad/s]
+    energy_change: np.ndarray  # Delta E_hs of eq. (12) [J], <= 0
+    impulse: np.ndarray  # (k, 4) lambda_I of eq. (13) [N s]: hip X, hip Z, contact X, contact Z
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """Half inter-leg angle at each impact, eq. (19) [rad]."""
+        return 0.5 * (self.theta_minus[:, 0] - self.theta_minus[:, 1])
+
+    def ground_impulse(self, gamma: float) -> np.ndarray:
+        """(k, 2) impulse of the ground on the landing foot [N s]: [along the slope, normal to it].
+
+        The impulsive force is -J_I^T lambda_I (eq. 10); its ground part acts on
+        the landing foot (rows 3-4 of J_I).  The model is consistent only while
+        the normal part is > 0 (the ground pushes, it cannot pull).
+        """
+        f = -self.impulse[:, 2:4]
+        t_dir = np.array([math.cos(gamma), -math.sin(gamma)])
+        n_dir = np.array([math.sin(gamma), math.cos(gamma)])
+        return np.column_stack([f @ t_dir, f @ n_dir])
+
+
+@dataclasses.dataclass(frozen=True)
+class Trajectory:
+    """Samples of a run (every accepted integrator step, plus each reset's states).
+
+    A reset appears twice: the pre-event sample ends a phase, the post-event
+    sample starts the next (after the last heel-strike of a complete run that
+    one sample opens step ``steps``).  E and X_g are in the world frame (X
+    along the ground's horizontal, potential energy zero at the first stance
+    frame's origin), so they are continuous across the leg swap except for the
+    impact losses in E.  ``clearance`` is the swing sole's height over the
+    ground [m]; ``phase`` the mode index of each sample (``modes`` names them).
+    ``scuffs`` counts samples whose clearance is below -scuff_tol and
+    ``min_clearance`` is :func:`swing_min_clearance`, for models that check
+    scuffing (the kneed walker); None for models that ignore it by design
+    (the compass gait passes its swing foot through the ground at mid-stance).
+    """
+
+    t: np.ndarray  # [s]
+    theta: np.ndarray  # (N, n_dof) [rad], theta[:, 0] the stance leg of that step
+    dtheta: np.ndarray  # (N, n_dof) [rad/s]
+    u_H: np.ndarray  # hip torque [N m]
+    E: np.ndarray  # total mechanical energy [J]
+    X_g: np.ndarray  # CoM X-position [m]
+    clearance: np.ndarray  # swing-sole height [m]
+    step: np.ndarray  # index of the step of each sample
+    phase: np.ndarray  # mode index of each sample
+    modes: tuple  # the model's mode names
+    status: str
+    steps: int  # steps completed
+    impacts: Impacts
+    events: Events
+    scuffs: int | None
+    min_clearance: float | None
+    offsets: np.ndarray  # (steps + 1, 2) world (X, Z) of each step's stance frame origin [m]
+    message: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "walked"
+
+    @property
+    def state(self) -> np.ndarray:
+        return np.hstack([self.theta, self.dtheta])
+
+
+def events_of(model, EV) -> Events:
+    n = model.n_state
+    kinds = np.array([model.events[int(m)] for m in EV[:, L.EV_MODE]], dtype=object).astype(str)
+    y0 = L.EV_Y
+    return Events(kinds, EV[:, L.EV_T].copy(), EV[:, L.EV_STEP].astype(int), EV[:, y0 : y0 + n].copy(),
+                  EV[:, y0 + n : y0 + 2 * n].copy(), EV[:, y0 + 2 * n].copy(), EV[:, y0 + 2 * n + 1 :].copy())
+
+
+def heel_strikes(model, ev: Events) -> Impacts:
+    K = model.kernels
+    hs = ev.of("heel_strike")
+    th = [K.X_THETA1, K.X_THETA2]
+    w = [K.X_DTHETA1, K.X_DTHETA2]
+    return Impacts(hs.t, hs.state_minus[:, th], hs.state_minus[:, w], hs.state_plus[:, w], hs.energy_change,
+                   hs.impulse[:, :4])
+
+
+def frame_offsets(model, params, impacts: Events) -> np.ndarray:
+    """World (X, Z) of each stance frame's origin: row k for step k (row 0 = 0).
+
+    At heel-strike k the new stance frame's foot is the old frame's swing foot.
+    """
+    K = model.kernels
+    p = model.vector(params)
+    nd = model.n_dof
+    off = np.zeros((impacts.t.size + 1, 2))
+    P = np.empty((K.N_POINTS, 2))
+    for i in range(impacts.t.size):
+        K.points(np.ascontiguousarray(impacts.state_minus[i, :nd]), p, P)
+        landing = P[K.PT_SWING_FOOT].copy()
+        K.points(np.ascontiguousarray(impacts.state_plus[i, :nd]), p, P)
+        off[i + 1] = off[i] + landing - P[K.PT_STANCE_FOOT]
+    return off
+
+
+def swing_min_clearance(clearance, step) -> float:
+    """Lowest swing-sole clearance [m] over each step after its lift-off peak (the first local maximum).
+
+    The clearance starts at 0 (the foot leaves the ground) and ends at 0
+    (heel-strike); the minimum in between, past the first rise, is where the
+    foot may scuff (Fig. 4).  NaN when no step has an interior sample.
+    """
+    best = math.inf
+    for k in np.unique(step):
+        c = clearance[step == k][:-1]
+        if c.size < 3:
+            continue
+        d = np.diff(c)
+        peaks = np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0))
+        if peaks.size:
+            best = min(best, float(c[peaks[0] + 1 :].min()))
+    return best if math.isfinite(best) else math.nan
+
+
+def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0, rtol: float = 1e-10,
+             atol: float = 1e-12, min_alpha: float = 0.01, h_max: float = 0.05, record: bool = True,
+             impact_params=None, check: bool = True, max_steps: int = MAX_STEPS_PER_PHASE, **model_options) -> Trajectory:
+    """Walk ``steps`` steps of any registered model from the full state ``state0`` (rad, rad/s).
+
+    ``controller``: :class:`Passive` (slope gamma of ``params``) or :class:`UVPDW`
+    (level ground).  ``t_max`` [s] bounds each phase, ``max_steps`` the
+    integrator steps of each phase (status "step_limit" past it);
+    ``min_alpha`` [rad] arms the heel-strike guard.  ``impact_params`` (same
+    class as ``params``, default ``params``) are used for the heel-strike map
+    only: a walker whose feet roll with one R in stance but collide with
+    another (speed.py).  Model options (kneed: ``scuff_tol``, ``allow_scuff``)
+    are keywords.  Raises :class:`WalkingError` (with the partial trajectory
+    as ``.result``) unless the run walked every step; ``check=False`` returns
+    the trajectory with its status instead.
+    """
+    eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
+                  min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
+    n_steps = check_steps(steps)
+    model = eng.model
+    y0 = full_state(model, state0)
+    status, k, T, Y, MS, EV = walk(*eng.funcs, y0, eng.p, eng.c, n_steps, eng.opts, model.n_aux, bool(record))
+    traj = _trajectory(eng, status, int(k), T, Y, MS, EV, n_steps, float(t_max))
+    if check and traj.status != "walked":
+        raise WalkingError(traj.message, traj)
+    return traj
+
+
+def _trajectory(eng, status, k, T, Y, MS, EV, steps, t_max) -> Trajectory:
+    model, params = eng.model, eng.params
+    ev = events_of(model, EV)
+    imp = heel_strikes(model, ev)
+    off = frame_offsets(model, params, ev.of("heel_strike"))
+    out = outputs(model.funcs[6], Y, MS, eng.p, eng.c)
+    seg = MS[:, 1]
+    E = out[:, L.OUT_E] + params.M * params.g * off[seg, 1]
+    X = out[:, L.OUT_X] + off[seg, 0]
+    clr = out[:, L.OUT_CLEARANCE]
+    nd = model.n_dof
+    if "scuff_tol" in eng.options:
+        scuffs = int(np.count_nonzero(clr < -eng.options["scuff_tol"]))
+        min_clear = swing_min_clearance(clr, seg)
+    else:
+        scuffs = min_clear = None
+    name = model.status_name(status)
+    msg = _message(model, eng.controller, name, status, k, steps, T, Y, MS, t_max)
+    return Trajectory(T, Y[:, :nd].copy(), Y[:, nd:].copy(), out[:, L.OUT_U].copy(), E, X, clr.copy(), seg.copy(),
+                      MS[:, 0].copy(), model.modes, name, k, imp, ev, scuffs, min_clear, off, msg)
+
+
+_WHY = {
+    "fell": "fell (a link passed the horizontal of the ground)",
+    "singular": "the controller {ctrl} is singular (|dtheta1 - dtheta2| below its threshold)",
+    "integration_failed": "integration failed (step size underflow or non-finite state)",
+    "step_limit": "the integrator needed more than max_steps steps in one phase (h_max too small, or a standstill)",
+    "knee_never_extends": "the swing knee did not extend (no knee-strike within t_max={t_max} s, or the foot landed with the knee bent)",
+    "foot_scuffs": "the swing foot scuffed the ground before heel-strike (clearance below -scuff_tol)",
+}
+
+
+def _message(model, controller, name, status, k, steps, T, Y, MS, t_max) -> str:
+    if name == "walked":
+        return f"walked {k} steps"
+    if status >= L.NO_EVENT and status < L.ABORTED and name not in _WHY:
+        why = f"no {model.events[status - L.NO_EVENT].replace('_', '-')} within t_max={t_max} s"
+    else:
+        why = _WHY.get(name, name).format(ctrl=controller.describe(), t_max=t_max)
+    at = f"in step {k + 1}"
+    if T.size:
+        at += f" ({model.modes[int(MS[-1, 0])]}) at t={T[-1]:.6g} s, state {np.array2string(Y[-1], precision=5)}"
+    return f"{why} {at}; {k} of {steps} steps completed"

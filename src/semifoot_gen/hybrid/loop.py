@@ -1,0 +1,175 @@
+"""The walk loop: phases of the model's modes joined by its resets, for any model.
+
+:func:`walk` runs up to ``steps`` steps of the cycle from a full state.  Each
+phase integrates the current mode until its event (integrate.py); the mode's
+reset maps the state across the event and names the next mode; a reset with
+``STEP_END`` completes a step.  Everything is compiled once for all models:
+the model's functions are arguments (layout.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from semifoot_gen.hybrid import integrate as I
+from semifoot_gen.hybrid import layout as L
+
+
+@nb.njit(cache=True, nogil=True)
+def engine_status(outcome, code, mode):
+    """The engine status of a phase that ended without its event (layout.py)."""
+    if outcome == I.T_MAX:
+        return L.NO_EVENT + mode
+    if outcome == I.ABORT:
+        return L.ABORTED + code
+    if outcome == I.CHECK:
+        return L.CHECKED - code
+    if outcome == I.LIMIT:
+        return L.STEP_LIMIT
+    return L.FAILED
+
+
+@nb.njit(cache=True, nogil=True)
+def _finite(y):
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@nb.njit(cache=True, nogil=True)
+def _grow_samples(T, Y, MS, nrec, need):
+    new = max(2 * T.shape[0], need)
+    T2 = np.empty(new)
+    Y2 = np.empty((new, Y.shape[1]))
+    M2 = np.empty((new, 2), dtype=np.int64)
+    T2[:nrec] = T[:nrec]
+    Y2[:nrec] = Y[:nrec]
+    M2[:nrec] = MS[:nrec]
+    return T2, Y2, M2
+
+
+@nb.njit(cache=True, nogil=True)
+def _event_row(EV, nev, mode, t, step, ym, yp, aux):
+    if nev == EV.shape[0]:
+        E2 = np.empty((2 * EV.shape[0] + 1, EV.shape[1]))
+        E2[:nev] = EV[:nev]
+        EV = E2
+    n = ym.shape[0]
+    EV[nev, L.EV_MODE] = mode
+    EV[nev, L.EV_T] = t
+    EV[nev, L.EV_STEP] = step
+    EV[nev, L.EV_Y : L.EV_Y + n] = ym
+    EV[nev, L.EV_Y + n : L.EV_Y + 2 * n] = yp
+    EV[nev, L.EV_Y + 2 * n :] = aux
+    return EV, nev + 1
+
+
+@nb.njit(cache=True, nogil=True)
+def walk(rhs, guard, check, reset, y0, p, c, steps, opts, n_aux, record):
+    """Up to ``steps`` steps from the full state y0.
+
+    opts = [t_max per phase, rtol, atol, h_max, max_steps per phase]
+    (layout.O_*).  Returns (status, n_steps, T, Y, MS, EV): the engine status
+    (layout.py), the steps completed, the samples T, Y (every accepted step
+    when ``record``, else only phase ends) with MS[:, 0] the mode and
+    MS[:, 1] the step of each, and EV the event rows
+    [mode, t, step, y- (n), y+ (n), aux (n_aux)] of every reset.
+    """
+    n = y0.shape[0]
+    cap = 512 if record else 4 * steps + 4
+    T = np.empty(cap)
+    Y = np.empty((cap, n))
+    MS = np.empty((cap, 2), dtype=np.int64)
+    EV = np.empty((2 * steps + 2, L.EV_Y + 2 * n + n_aux))
+    nrec = 0
+    nev = 0
+    y_new = np.empty(n)
+    aux = np.zeros(n_aux)
+    t = 0.0
+    k = 0
+    r = reset(L.ENTRY, t, y0, p, c, y_new, aux)
+    y = y_new.copy()
+    if r < 0:
+        return L.RESET_FAILED - r, 0, T[:0], Y[:0], MS[:0], EV[:0]
+    st0 = check(r & L.MODE_MASK, t, y, p, c)
+    if st0 < 0:
+        T[0] = t
+        Y[0] = y
+        MS[0, 0] = r & L.MODE_MASK
+        MS[0, 1] = 0
+        return L.CHECKED - st0, 0, T[:1], Y[:1], MS[:1], EV[:0]
+    status = L.WALKED
+    tmax, rtol, atol, hmax = opts[L.O_TMAX], opts[L.O_RTOL], opts[L.O_ATOL], opts[L.O_HMAX]
+    max_steps = int(opts[L.O_MAXSTEPS])
+    while k < steps:
+        mode = r & L.MODE_MASK
+        if r & L.INSTANT:
+            t_end, y_end = t, y.copy()
+        else:
+            out, code, t_end, y_end, ts, ys, m, _ = I.integrate_event(
+                rhs, guard, check, mode, t, y, p, c, t + tmax, rtol, atol, hmax, max_steps, record
+            )
+            if nrec + m > T.shape[0]:
+                T, Y, MS = _grow_samples(T, Y, MS, nrec, nrec + m)
+            for i in range(m):
+                T[nrec + i] = ts[i]
+                Y[nrec + i] = ys[i]
+                MS[nrec + i, 0] = mode
+                MS[nrec + i, 1] = k
+            nrec += m
+            if out != I.EVENT:
+                status = engine_status(out, code, mode)
+                break
+        for i in range(n_aux):
+            aux[i] = 0.0
+        r = reset(mode, t_end, y_end, p, c, y_new, aux)
+        if r < 0:
+            status = L.RESET_FAILED - r
+            break
+        EV, nev = _event_row(EV, nev, mode, t_end, k, y_end, y_new, aux)
+        y = y_new.copy()
+        t = t_end
+        if r & L.STEP_END:
+            k += 1
+        if not _finite(y):
+            status = L.FAILED
+            break
+    if status == L.WALKED and record:
+        # the last post-reset state opens the (unwalked) next step
+        if nrec == T.shape[0]:
+            T, Y, MS = _grow_samples(T, Y, MS, nrec, nrec + 1)
+        T[nrec] = t
+        Y[nrec] = y
+        MS[nrec, 0] = r & L.MODE_MASK
+        MS[nrec, 1] = k
+        nrec += 1
+    return status, k, T[:nrec], Y[:nrec], MS[:nrec], EV[:nev]
+
+
+@nb.njit(cache=True, nogil=True)
+def outputs(output, Y, MS, p, c):
+    """(N, N_OUT) per-sample outputs of the model (layout.OUT_*), in each sample's stance frame."""
+    out = np.empty((Y.shape[0], L.N_OUT))
+    row = np.empty(L.N_OUT)
+    for i in range(Y.shape[0]):
+        y = Y[i].copy()
+        output(MS[i, 0], 0.0, y, p, c, row)
+        out[i] = row
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def rates(rhs, Y, MS, p, c):
+    """(N, n) time derivatives of the samples under each one's mode (NaN where rhs aborts)."""
+    out = np.empty_like(Y)
+    row = np.empty(Y.shape[1])
+    for i in range(Y.shape[0]):
+        y = Y[i].copy()
+        if rhs(MS[i, 0], 0.0, y, p, c, row) != 0:
+            row[:] = np.nan
+        out[i] = row
+    return out

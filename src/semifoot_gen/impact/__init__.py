@@ -1,0 +1,53 @@
+"""Impacts of every registered model: heel-strike (Sec. III), knee-strike, N(alpha) and its singular values (Sec. IV).
+
+Each function looks the parameters' model up in the registry and calls that
+model's implementation (a capability); a model without it raises
+CapabilityError naming both.  The two-link numerics are in
+:mod:`semifoot_gen.impact.two_link`, the knee-strike in
+:mod:`semifoot_gen.impact.knee`.
+"""
+
+from __future__ import annotations
+
+from semifoot_gen.impact.knee import KneeStrike
+from semifoot_gen.impact.two_link import HeelStrike
+from semifoot_gen.models.registry import model_of
+
+
+def heel_strike(params, theta, dtheta) -> HeelStrike:
+    """Inelastic heel-strike (eqs. 10-15) at pre-impact angles theta [rad] and rates dtheta [rad/s]; legs swapped."""
+    return model_of(params).capability("heel_strike")(params, theta, dtheta)
+
+
+def knee_strike(params, theta, dtheta) -> KneeStrike:
+    """Inelastic knee-strike at theta with the knee extended (models with a knee)."""
+    return model_of(params).capability("knee_strike")(params, theta, dtheta)
+
+
+def impact_matrix(params, alpha):
+    """N(alpha) of eq. (20) [kg m^2]: Delta E_hs = -1/2 dtheta^T N dtheta (eq. 21); alpha [rad], float or array."""
+    return model_of(params).capability("impact_matrix")(params, alpha)
+
+
+def impact_singular_values(params, alpha):
+    """(sigma1, sigma2) of N(alpha), eq. (29) [kg m^2]; floats for a float alpha, arrays otherwise."""
+    return model_of(params).capability("impact_singular_values")(params, alpha)
+
+
+def sv_sweep(params, R, alpha):
+    """sigma1, sigma2 of N on the grid R [m] x alpha [rad] (Fig. 6), shape (len(R), len(alpha)), parallel over the cores."""
+    return model_of(params).capability("sv_sweep")(params, R, alpha)
+
+
+def closed_form_R_eq_l(params, alpha):
+    """Derived N_{R=l}(alpha) of eqs. (33)-(36) [kg m^2] (evaluated with R = l)."""
+    return model_of(params).capability("closed_form_R_eq_l")(params, alpha)
+
+
+def closed_form_alpha0(params) -> float:
+    """Derived N_{alpha=0} of eqs. (39)-(40) [kg m^2]."""
+    return model_of(params).capability("closed_form_alpha0")(params)
+
+
+__all__ = ["HeelStrike", "KneeStrike", "closed_form_R_eq_l", "closed_form_alpha0", "heel_strike", "impact_matrix",
+           "impact_singular_values", "knee_strike", "sv_sweep"]

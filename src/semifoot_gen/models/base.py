@@ -1,0 +1,93 @@
+"""What a hybrid walking model is: the description every analysis runs on."""
+
+from __future__ import annotations
+
+import dataclasses
+from types import ModuleType
+from typing import Callable
+
+import numpy as np
+
+from semifoot_gen.errors import CapabilityError
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelOption:
+    """A model-specific simulation option, appended to the controller vector (layout.C_MODEL + index)."""
+
+    name: str
+    default: object
+    doc: str
+    encode: Callable[[object], float]  # value -> float; raises InputError for a bad value
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class HybridModel:
+    """One walking model: parameters, kernels, modes, compiled functions, section, statuses, capabilities.
+
+    name            registry name (CLI ``--model``)
+    params_class    the frozen parameter dataclass
+    kernels         the generated kernel module (with its layouts: P_*, X_*, PT_*, names, units)
+    modes           names of the modes of the cycle, in index order
+    events          name of each mode's event (its reset)
+    funcs           (rhs, guard, check, reset, to_full, to_section, output) cfuncs (hybrid/layout.py)
+    n_section       dimension of the Poincaré section
+    n_aux           width of the reset's aux record (aux[0] = Delta E [J])
+    statuses        engine status -> name (hybrid/layout.py), beyond "walked"
+    engine_vector   (params, impact_params) -> float vector p of the compiled functions
+    impact_model    params -> the parameters of the model whose heel-strike map is used
+                    (the two-link model of Sec. III); impact_params must be of the same class
+    guesses         (params, controller) -> section points to start a gait search from
+    anchors         (params, controller) -> [(params, controller)] of gaits the guesses find,
+                    to continue from when the target's own guesses fail
+    options         model-specific simulation options (ModelOption)
+    check_state     model-specific checks of a start state (raises InputError), or None
+    walk_problems   params -> list of reasons these parameters cannot walk, or None
+    capabilities    name -> implementation (impact_matrix, heel_strike, knee_strike, ...)
+    """
+
+    name: str
+    params_class: type
+    kernels: ModuleType
+    modes: tuple
+    events: tuple
+    funcs: tuple
+    n_section: int
+    n_aux: int
+    statuses: dict
+    engine_vector: Callable
+    impact_model: Callable
+    guesses: Callable
+    anchors: Callable
+    options: tuple = ()
+    check_state: Callable | None = None  # extra checks of a start state (raises InputError)
+    walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
+    capabilities: dict = dataclasses.field(default_factory=dict)
+    description: str = ""
+
+    @property
+    def n_state(self) -> int:
+        return self.kernels.N_STATE
+
+    @property
+    def n_dof(self) -> int:
+        return self.kernels.N_DOF
+
+    @property
+    def state_names(self) -> tuple:
+        return self.kernels.STATE_NAMES
+
+    def status_name(self, code: int) -> str:
+        return "walked" if code == 0 else self.statuses.get(int(code), "integration_failed")
+
+    def capability(self, name: str):
+        """The implementation of a capability, or CapabilityError naming the model and the capability."""
+        try:
+            return self.capabilities[name]
+        except KeyError:
+            have = ", ".join(sorted(self.capabilities)) or "none"
+            raise CapabilityError(f"the {self.name} model has no {name!r} (its capabilities: {have})") from None
+
+    def vector(self, params) -> np.ndarray:
+        """Kernel parameter vector of ``params`` in the generated layout (PARAM_FIELDS)."""
+        return np.array([float(getattr(params, f)) for f in self.kernels.PARAM_FIELDS])

@@ -1,0 +1,195 @@
+"""The compass-like biped with semicircular feet (Fig. 1) as a hybrid model: one mode, stance -> heel-strike.
+
+Stance: eq. (1), M ddtheta + C dtheta + g = S u_H, S = [1, -1].
+
+Heel-strike guard.  The swing foot circle touches the slope when its centre
+is at height R over it, i.e. (for R < l) when
+
+    clearance = 2 (l - R) sin(gamma - (theta1 + theta2)/2) sin(theta_H / 2) = 0,
+
+theta_H = theta1 - theta2 (kernel ``swing_clearance``).  It vanishes both at
+theta_H = 0 (legs side by side: mid-stance foot scuffing, ignored, as in every
+compass-gait study) and on theta1 + theta2 = 2 gamma (heel-strike).  The guard
+is e(theta) = 2 gamma - theta1 - theta2 crossing from > 0 to <= 0 while the
+event is armed, theta_H > 2 min_alpha (default 0.01 rad).  It does not depend
+on R, so it also serves R = l, where the clearance kernel is identically 0.
+Falls: |theta_i - gamma| >= pi/2 (a leg past the horizontal of the slope).
+
+Reset: the heel-strike of Sec. III (eqs. 10-15) with the impact parameters
+(the second half of the engine vector, for the split walkers of speed.py);
+the legs swap.  Section: just after it, theta1 + theta2 = 2 gamma, so
+x = (theta1+, dtheta1+, dtheta2+).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from semifoot_gen._kernels import compass as K
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.impact import two_link
+from semifoot_gen.impact.two_link import heel_strike_core
+from semifoot_gen.models.base import HybridModel
+from semifoot_gen.models.registry import register
+from semifoot_gen.params import CompassParams
+
+NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
+HALF_PI = 0.5 * math.pi
+TH1, TH2, W1, W2 = K.X_THETA1, K.X_THETA2, K.X_DTHETA1, K.X_DTHETA2
+
+
+@nb.njit(cache=True, nogil=True)
+def hip_torque(y, p, c):
+    """u_H [N m]: 0 (passive) or eq. (4); NaN where |dtheta_H| < the threshold (singular)."""
+    if c[L.C_KIND] == L.KIND_PASSIVE:
+        return 0.0
+    if c[L.C_KIND] == L.KIND_TORQUE:
+        return c[L.C_GAIN]
+    dthH = y[W1] - y[W2]
+    if abs(dthH) < c[L.C_SINGULAR]:
+        return math.nan
+    return c[L.C_GAIN] * K.com_x_dot(y[TH1 : TH2 + 1], y[W1 : W2 + 1], p) / dthH
+
+
+@nb.njit(cache=True, nogil=True)
+def accel(y, p, c, dy):
+    """dy = f(y) of eq. (1) under the controller c; 0 or layout.ABORT_SINGULAR."""
+    M = np.empty((2, 2))
+    b = np.empty(2)
+    K.mass_matrix(y[TH1 : TH2 + 1], p, M)
+    K.bias(y[TH1 : TH2 + 1], y[W1 : W2 + 1], p, b)
+    u = hip_torque(y, p, c)
+    if not math.isfinite(u):
+        return L.ABORT_SINGULAR
+    r0 = u - b[0]
+    r1 = -u - b[1]
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    dy[TH1] = y[W1]
+    dy[TH2] = y[W2]
+    dy[W1] = (M[1, 1] * r0 - M[0, 1] * r1) / det
+    dy[W2] = (M[0, 0] * r1 - M[1, 0] * r0) / det
+    return 0
+
+
+@nb.cfunc(L.RHS_SIG, cache=True)
+def rhs(mode, t, y, p, c, dy):
+    return accel(y, p, c, dy)
+
+
+@nb.cfunc(L.GUARD_SIG, cache=True)
+def guard(mode, t, y, p, c):
+    return 2.0 * p[K.P_GAMMA] - y[TH1] - y[TH2]
+
+
+@nb.cfunc(L.CHECK_SIG, cache=True)
+def check(mode, t, y, p, c):
+    gam = p[K.P_GAMMA]
+    if abs(y[TH1] - gam) >= HALF_PI or abs(y[TH2] - gam) >= HALF_PI:
+        return L.CHECK_FELL
+    return 1 if y[TH1] - y[TH2] > 2.0 * c[L.C_MIN_ALPHA] else 0
+
+
+@nb.cfunc(L.RESET_SIG, cache=True)
+def reset(mode, t, y, p, c, y_new, aux):
+    if mode == L.ENTRY:
+        y_new[:] = y
+        return 0
+    th = y[TH1 : TH2 + 1].copy()
+    dth = y[W1 : W2 + 1].copy()
+    dthp, dE, lam = heel_strike_core(th, dth, p[NP:])
+    y_new[TH1] = th[1]
+    y_new[TH2] = th[0]
+    y_new[W1] = dthp[0]
+    y_new[W2] = dthp[1]
+    aux[0] = dE
+    aux[1:5] = lam
+    return 0 | L.STEP_END
+
+
+@nb.cfunc(L.SECTION_SIG, cache=True)
+def to_full(x, p, y):
+    y[TH1] = x[0]
+    y[TH2] = 2.0 * p[K.P_GAMMA] - x[0]
+    y[W1] = x[1]
+    y[W2] = x[2]
+    return 0
+
+
+@nb.cfunc(L.SECTION_SIG, cache=True)
+def to_section(y, p, x):
+    x[0] = y[TH1]
+    x[1] = y[W1]
+    x[2] = y[W2]
+    return 0
+
+
+@nb.cfunc(L.OUTPUT_SIG, cache=True)
+def output(mode, t, y, p, c, out):
+    th = y[TH1 : TH2 + 1]
+    out[L.OUT_U] = hip_torque(y, p, c)
+    out[L.OUT_E] = K.energy(th, y[W1 : W2 + 1], p)
+    out[L.OUT_X] = K.com_x(th, p)
+    out[L.OUT_Z] = K.com_z(th, p)
+    out[L.OUT_CLEARANCE] = K.swing_clearance(th, p)
+    return 0
+
+
+# ------------------------------------------------------------------ description
+def engine_vector(params, impact_params) -> np.ndarray:
+    return np.concatenate([MODEL.vector(params), MODEL.vector(impact_params)])
+
+
+def guesses(params, controller) -> list:
+    """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the compass gaits of Table I."""
+    g = params.gamma
+    return [np.array([g - a, w1, w2]) for a, w1, w2 in
+            ((0.27, 1.1, 0.38), (0.2, 1.0, 0.3), (0.35, 1.3, 0.5), (0.15, 0.8, 0.1), (0.3, 1.5, 0.8))]
+
+
+def anchors(params, controller) -> list:
+    """Nearby walkers whose gaits the guesses find, to continue from (analysis/search.py)."""
+    from semifoot_gen.controllers import UVPDW
+
+    if controller.name == "uvpdw":
+        return [(params.replace(R=min(0.3, params.l), gamma=0.0), UVPDW(phi=0.02, singular_threshold=controller.singular_threshold))]
+    return [(params.replace(R=0.0), controller), (params.replace(R=0.0, gamma=math.radians(3.0)), controller)]
+
+
+def walk_problems(params) -> list:
+    if params.m == 0.0 and params.I == 0.0:
+        return ["walking needs massive legs (m > 0 or I > 0): the stance dynamics and the heel-strike are singular otherwise"]
+    return []
+
+
+def _heel_strike(params, theta, dtheta):
+    return two_link.heel_strike(params, theta, dtheta)
+
+
+MODEL = HybridModel(
+    name="compass",
+    params_class=CompassParams,
+    kernels=K,
+    modes=("stance",),
+    events=("heel_strike",),
+    funcs=(rhs, guard, check, reset, to_full, to_section, output),
+    n_section=3,
+    n_aux=5,
+    statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + 0: "no_heel_strike",
+              L.ABORTED + L.ABORT_SINGULAR: "singular", L.CHECKED - L.CHECK_FELL: "fell"},
+    engine_vector=engine_vector,
+    impact_model=lambda params: params,
+    guesses=guesses,
+    anchors=anchors,
+    walk_problems=walk_problems,
+    capabilities={
+        "heel_strike": _heel_strike,
+        "contact_force": True,
+        "clearance": True,
+        **two_link.capabilities(lambda params: params, lambda params: params.l),
+    },
+    description="compass-like biped with semicircular feet (Fig. 1, Table I)",
+)
+register(MODEL)
