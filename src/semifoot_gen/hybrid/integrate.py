@@ -31,6 +31,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.hybrid import dop853_tableau as TB
+from semifoot_gen.hybrid import small as SM
 
 # Integration outcomes (the walk loop turns them into engine statuses).
 EVENT = 0  # the guard crossed while armed
@@ -120,8 +121,9 @@ def initial_step(y, f0, rtol, atol):
 def _grow(ts, ys, n):
     ts2 = np.empty(2 * ts.shape[0])
     ys2 = np.empty((2 * ts.shape[0], ys.shape[1]))
-    ts2[:n] = ts[:n]
-    ys2[:n] = ys[:n]
+    for i in range(n):
+        ts2[i] = ts[i]
+        SM.put_row(ys2, i, ys[i])
     return ts2, ys2
 
 
@@ -147,7 +149,7 @@ def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_
     ts = np.empty(cap)
     ys = np.empty((cap, n))
     ts[0] = t
-    ys[0] = y
+    SM.put_row(ys, 0, y)
     nrec = 1
     code = rhs(mode, t, y, p, c, K[0])
     if code != 0:
@@ -223,11 +225,11 @@ def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_
                 if nrec == ts.shape[0]:
                     ts, ys = _grow(ts, ys, nrec)
                 ts[nrec] = t_ev
-                ys[nrec] = ytry
+                SM.put_row(ys, nrec, ytry)
                 nrec += 1
             else:
                 ts[1] = t_ev
-                ys[1] = ytry
+                SM.put_row(ys, 1, ytry)
                 nrec = 2
             return EVENT, 0, t_ev, ytry.copy(), ts, ys, nrec, nsteps
         t = t_new
@@ -239,11 +241,11 @@ def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_
             if nrec == ts.shape[0]:
                 ts, ys = _grow(ts, ys, nrec)
             ts[nrec] = t
-            ys[nrec] = y
+            SM.put_row(ys, nrec, y)
             nrec += 1
         else:
             ts[1] = t
-            ys[1] = y
+            SM.put_row(ys, 1, y)
             nrec = 2
         if st < 0:
             return CHECK, st, t, y.copy(), ts, ys, nrec, nsteps

@@ -16,6 +16,7 @@ import numpy as np
 
 from semifoot_gen.hybrid import integrate as I
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
 
 
 @nb.njit(cache=True, nogil=True)
@@ -46,9 +47,11 @@ def _grow_samples(T, Y, MS, nrec, need):
     T2 = np.empty(new)
     Y2 = np.empty((new, Y.shape[1]))
     M2 = np.empty((new, 2), dtype=np.int64)
-    T2[:nrec] = T[:nrec]
-    Y2[:nrec] = Y[:nrec]
-    M2[:nrec] = MS[:nrec]
+    for i in range(nrec):
+        T2[i] = T[i]
+        SM.put_row(Y2, i, Y[i])
+        M2[i, 0] = MS[i, 0]
+        M2[i, 1] = MS[i, 1]
     return T2, Y2, M2
 
 
@@ -56,15 +59,17 @@ def _grow_samples(T, Y, MS, nrec, need):
 def _event_row(EV, nev, mode, t, step, ym, yp, aux):
     if nev == EV.shape[0]:
         E2 = np.empty((2 * EV.shape[0] + 1, EV.shape[1]))
-        E2[:nev] = EV[:nev]
+        for i in range(nev):
+            SM.put_row(E2, i, EV[i])
         EV = E2
     n = ym.shape[0]
     EV[nev, L.EV_MODE] = mode
     EV[nev, L.EV_T] = t
     EV[nev, L.EV_STEP] = step
-    EV[nev, L.EV_Y : L.EV_Y + n] = ym
-    EV[nev, L.EV_Y + n : L.EV_Y + 2 * n] = yp
-    EV[nev, L.EV_Y + 2 * n :] = aux
+    row = EV[nev]
+    SM.put(row, L.EV_Y, ym)
+    SM.put(row, L.EV_Y + n, yp)
+    SM.put(row, L.EV_Y + 2 * n, aux)
     return EV, nev + 1
 
 
@@ -98,7 +103,7 @@ def walk(rhs, guard, check, reset, y0, p, c, steps, opts, n_aux, record):
     st0 = check(r & L.MODE_MASK, t, y, p, c)
     if st0 < 0:
         T[0] = t
-        Y[0] = y
+        SM.put_row(Y, 0, y)
         MS[0, 0] = r & L.MODE_MASK
         MS[0, 1] = 0
         return L.CHECKED - st0, 0, T[:1], Y[:1], MS[:1], EV[:0]
@@ -117,7 +122,7 @@ def walk(rhs, guard, check, reset, y0, p, c, steps, opts, n_aux, record):
                 T, Y, MS = _grow_samples(T, Y, MS, nrec, nrec + m)
             for i in range(m):
                 T[nrec + i] = ts[i]
-                Y[nrec + i] = ys[i]
+                SM.put_row(Y, nrec + i, ys[i])
                 MS[nrec + i, 0] = mode
                 MS[nrec + i, 1] = k
             nrec += m
@@ -143,7 +148,7 @@ def walk(rhs, guard, check, reset, y0, p, c, steps, opts, n_aux, record):
         if nrec == T.shape[0]:
             T, Y, MS = _grow_samples(T, Y, MS, nrec, nrec + 1)
         T[nrec] = t
-        Y[nrec] = y
+        SM.put_row(Y, nrec, y)
         MS[nrec, 0] = r & L.MODE_MASK
         MS[nrec, 1] = k
         nrec += 1
@@ -158,7 +163,7 @@ def outputs(output, Y, MS, p, c):
     for i in range(Y.shape[0]):
         y = Y[i].copy()
         output(MS[i, 0], 0.0, y, p, c, row)
-        out[i] = row
+        SM.put_row(out, i, row)
     return out
 
 
@@ -170,6 +175,6 @@ def rates(rhs, Y, MS, p, c):
     for i in range(Y.shape[0]):
         y = Y[i].copy()
         if rhs(MS[i, 0], 0.0, y, p, c, row) != 0:
-            row[:] = np.nan
-        out[i] = row
+            SM.fill(row, np.nan)
+        SM.put_row(out, i, row)
     return out

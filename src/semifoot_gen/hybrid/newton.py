@@ -18,6 +18,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid.loop import walk
 
 CONVERGED, STEP_FAILED, SINGULAR_JACOBIAN, MAX_ITER, NO_PROGRESS = 0, 1, 2, 3, 4
@@ -37,7 +38,7 @@ def step_map(rhs, guard, check, reset, to_full, to_section, x, p, c, opts, n_ful
         return status, xn
     y1 = EV[EV.shape[0] - 1, L.EV_Y + n_full : L.EV_Y + 2 * n_full].copy()
     if to_section(y1, p, xn) != 0:
-        xn[:] = np.nan
+        SM.fill(xn, np.nan)
         return L.FAILED, xn
     return L.WALKED, xn
 
@@ -102,10 +103,11 @@ def newton(rhs, guard, check, reset, to_full, to_section, x0, p, c, opts, n_full
         sj, J = jacobian(rhs, guard, check, reset, to_full, to_section, x, F + x, p, c, opts, n_full, n_aux, h, scheme)
         if sj != L.WALKED:
             return STEP_FAILED, sj, x, res, it
-        A = J - np.eye(d)
-        if abs(np.linalg.det(A)) < 1e-14:
+        for i in range(d):
+            J[i, i] -= 1.0
+        dx, det = SM.solve_vec(J, -F)
+        if abs(det) < 1e-14:
             return SINGULAR_JACOBIAN, L.WALKED, x, res, it
-        dx = np.linalg.solve(A, -F)
         # keep the angle step modest; halve while the map fails or |F| grows
         lam = min(1.0, 0.2 / max(abs(dx[0]), 1e-300), 2.0 / max(_inf(dx), 1e-300))
         accepted = False
@@ -134,7 +136,7 @@ def section_of(to_section, y, p, d):
     """The section point of a full state y (NaN if the model's map fails)."""
     x = np.empty(d)
     if to_section(y, p, x) != 0:
-        x[:] = np.nan
+        SM.fill(x, np.nan)
     return x
 
 
@@ -143,5 +145,5 @@ def full_of(to_full, x, p, n):
     """The full state of a section point x (NaN if the model's map fails)."""
     y = np.empty(n)
     if to_full(x, p, y) != 0:
-        y[:] = np.nan
+        SM.fill(y, np.nan)
     return y

@@ -30,6 +30,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen._kernels import kneed as K
 from semifoot_gen.errors import InputError
+from semifoot_gen.hybrid import small as SM
 from semifoot_gen.impact.two_link import HeelStrike, heel_strike_core
 
 KNEE_TOL = 1e-8  # rad (and rad/s, relative to the rates' size): how closely th3 = th2 must hold at an impact
@@ -45,15 +46,16 @@ class KneeStrike(NamedTuple):
 
 
 # ------------------------------------------------------------------ numba cores
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def knee_strike_core(th, dth, p):
     """Post-impact rates (3,), energy change and knee impulse of the knee-strike at th."""
     M = np.empty((3, 3))
     S = np.empty((3, 2))
     K.mass_matrix(th, p, M)
     K.knee_lock_map(p, S)
-    A = S.T @ M @ S
-    b = S.T @ (M @ dth)
+    ST = SM.transpose(S)
+    A = SM.matmul(ST, SM.matmul(M, S))
+    b = SM.matvec(ST, SM.matvec(M, dth))
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
     w0 = (A[1, 1] * b[0] - A[0, 1] * b[1]) / det
     w1 = (A[0, 0] * b[1] - A[1, 0] * b[0]) / det
@@ -61,8 +63,8 @@ def knee_strike_core(th, dth, p):
     out[0] = w0
     out[1] = w1
     out[2] = w1
-    dE = 0.5 * (out @ (M @ out)) - 0.5 * (dth @ (M @ dth))
-    lam = (M @ (out - dth))[2]
+    dE = 0.5 * SM.dot(out, SM.matvec(M, out)) - 0.5 * SM.dot(dth, SM.matvec(M, dth))
+    lam = SM.matvec(M, out - dth)[2]
     return out, dE, lam
 
 

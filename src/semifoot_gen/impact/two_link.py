@@ -26,6 +26,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen._kernels import compass as K
 from semifoot_gen.errors import InputError
+from semifoot_gen.hybrid import small as SM
 
 HALF_PI = 0.5 * math.pi
 
@@ -40,11 +41,12 @@ class HeelStrike(NamedTuple):
 
 
 # ------------------------------------------------------------------ numba cores
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def heel_strike_core(th, dth, p):
     """Eqs. (10)-(15) at leg angles th; returns (dtheta+, Delta E_hs, lambda_I).
 
-    Needs Mbar invertible (m > 0 or I > 0).
+    Needs Mbar invertible (m > 0 or I > 0).  Small dense algebra as loops
+    (hybrid/small.py): this runs inside every compiled step.
     """
     Mb = np.empty((6, 6))
     J = np.empty((4, 6))
@@ -52,12 +54,12 @@ def heel_strike_core(th, dth, p):
     K.ext_mass_matrix(th, p, Mb)
     K.impact_jacobian(th, p, J)
     K.pre_impact_map(th, p, H)
-    dq = H @ dth
-    MinvJT = np.linalg.solve(Mb, np.ascontiguousarray(J.T))
-    X = J @ MinvJT
-    lam = np.linalg.solve(X, J @ dq)
-    dqp = dq - MinvJT @ lam
-    dE = 0.5 * (dqp @ (Mb @ dqp)) - 0.5 * (dq @ (Mb @ dq))
+    dq = SM.matvec(H, dth)
+    MinvJT, _ = SM.solve(Mb, SM.transpose(J))
+    X = SM.matmul(J, MinvJT)
+    lam, _ = SM.solve_vec(X, SM.matvec(J, dq))
+    dqp = dq - SM.matvec(MinvJT, lam)
+    dE = 0.5 * SM.dot(dqp, SM.matvec(Mb, dqp)) - 0.5 * SM.dot(dq, SM.matvec(Mb, dq))
     out = np.empty(2)
     out[0] = dqp[5]
     out[1] = dqp[2]

@@ -30,6 +30,7 @@ import numpy as np
 
 from semifoot_gen._kernels import compass as K
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
 from semifoot_gen.impact import two_link
 from semifoot_gen.impact.two_link import heel_strike_core
 from semifoot_gen.models.base import HybridModel
@@ -95,7 +96,7 @@ def check(mode, t, y, p, c):
 @nb.cfunc(L.RESET_SIG, cache=True)
 def reset(mode, t, y, p, c, y_new, aux):
     if mode == L.ENTRY:
-        y_new[:] = y
+        SM.put(y_new, 0, y)
         return 0
     th = y[TH1 : TH2 + 1].copy()
     dth = y[W1 : W2 + 1].copy()
@@ -105,7 +106,7 @@ def reset(mode, t, y, p, c, y_new, aux):
     y_new[W1] = dthp[0]
     y_new[W2] = dthp[1]
     aux[0] = dE
-    aux[1:5] = lam
+    SM.put(aux, 1, lam)
     return 0 | L.STEP_END
 
 

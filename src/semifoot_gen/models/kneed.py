@@ -40,6 +40,7 @@ from semifoot_gen._kernels import compass as KC
 from semifoot_gen._kernels import kneed as K
 from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
 from semifoot_gen.impact import knee as ks
 from semifoot_gen.impact import two_link
 from semifoot_gen.impact.two_link import heel_strike_core
@@ -167,7 +168,7 @@ def _next_free(y, p, c):
 @nb.cfunc(L.RESET_SIG, cache=True)
 def reset(mode, t, y, p, c, y_new, aux):
     if mode == L.ENTRY:
-        y_new[:] = y
+        SM.put(y_new, 0, y)
         return _next_free(y_new, p, c)
     if mode == FREE:
         th = y[TH1 : TH3 + 1].copy()
@@ -187,7 +188,7 @@ def reset(mode, t, y, p, c, y_new, aux):
     y_new[TH1], y_new[TH2], y_new[TH3] = thm[1], thm[0], thm[0]
     y_new[W1], y_new[W2], y_new[W3] = dthp[0], dthp[1], dthp[1]
     aux[0] = dE
-    aux[1:5] = lam
+    SM.put(aux, 1, lam)
     nxt = _next_free(y_new, p, c)
     return nxt if nxt < 0 else nxt | L.STEP_END
 
