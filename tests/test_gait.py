@@ -11,8 +11,8 @@ from scipy.optimize import fsolve
 from semifoot_gen import CompassParams
 from semifoot_gen.controllers import UVPDW, Passive
 from semifoot_gen.errors import InputError
-from semifoot_gen.gait import find_gait, floquet_multipliers, step_map_full
-from semifoot_gen.gaitmap import GaitMap, continuation, gait_map
+from semifoot_gen.analysis.gait import find_gait, floquet_multipliers, step_map_full
+from semifoot_gen.analysis.gaitmap import GaitMap, continuation, gait_map
 
 GAMMA = math.radians(3.0)
 
@@ -244,7 +244,7 @@ def test_gait_map_bad_grid():
 
 def test_speed_decomposition_split_models():
     """At R = R_ref the split walkers are the base walker (identity); above it each gains speed."""
-    from semifoot_gen.speed import speed_decomposition
+    from semifoot_gen.analysis.speed import speed_decomposition
 
     d = speed_decomposition(CompassParams(gamma=GAMMA), Passive(), [0.0, 0.3])
     for v in (d.speed_full, d.speed_stance, d.speed_collision):

@@ -440,7 +440,7 @@ def test_generated_kernels_equal_lambdify(lambdified):
 @pytest.fixture(scope="module")
 def fig3_gait():
     from semifoot_gen.controllers import UVPDW
-    from semifoot_gen.gait import find_gait
+    from semifoot_gen.analysis.gait import find_gait
 
     p = KneedParams(R=0.4)
     return p, UVPDW(phi=0.015), find_gait(p, UVPDW(phi=0.015))
@@ -461,7 +461,7 @@ def test_kneed_gait_splits_knee_and_heel_strike_losses(fig3_gait):
     """Gait.knee_strike_loss is the knee-strike's share of energy_loss; the rest is the heel-strike's,
     which equals -1/2 dth^T N dth of the two-link model (eq. 21) at the pre-impact state."""
     from semifoot_gen import impact_matrix
-    from semifoot_gen.walking import simulate
+    from semifoot_gen.analysis.simulate import simulate
 
     p, ctl, g = fig3_gait
     tr = simulate(p, ctl, g.state, steps=1)
@@ -474,7 +474,7 @@ def test_kneed_gait_splits_knee_and_heel_strike_losses(fig3_gait):
 
 def test_kneed_walk_energy_in_every_phase(fig3_gait):
     """dE/dt = M g tan(phi) dX_g/dt (eq. 2, the UVPDW law) inside each phase; impacts only lose energy."""
-    from semifoot_gen.walking import simulate
+    from semifoot_gen.analysis.simulate import simulate
 
     p, ctl, g = fig3_gait
     tr = simulate(p, ctl, g.state, steps=2)
@@ -501,9 +501,9 @@ def test_kneed_walk_energy_in_every_phase(fig3_gait):
 def test_heavy_shank_scuffs_and_is_reported():
     """Fig. 4: with m3 = 2.5 kg the UVPDW gait dips the sole below the ground: reported, not passed through."""
     from semifoot_gen.controllers import UVPDW
-    from semifoot_gen.kneed_gait import find_kneed_gait
+    from semifoot_gen.analysis.gait import find_gait as find_kneed_gait
     from semifoot_gen.errors import WalkingError
-    from semifoot_gen.walking import simulate
+    from semifoot_gen.analysis.simulate import simulate
 
     p = KneedParams(R=0.4, m2=2.5, m3=2.5)
     g = find_kneed_gait(p, UVPDW(phi=0.015), allow_scuff=True)
@@ -518,7 +518,7 @@ def test_heavy_shank_scuffs_and_is_reported():
 
 def test_other_statuses():
     from semifoot_gen.controllers import UVPDW
-    from semifoot_gen.kneed_walking import simulate_kneed
+    from semifoot_gen.analysis.simulate import simulate as simulate_kneed
 
     ctl = UVPDW(phi=0.015)
     p = KneedParams(R=0.4)

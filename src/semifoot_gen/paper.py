@@ -48,7 +48,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
     made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
     for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
         made.append((str(f.relative_to(out)), _describe(f.name)))
-    k = figures._pick_gait(fam)
+    k = figures.pick_gait(fam)
     if k is not None:
         pk = params.replace(R=float(fam["R"][k]))
         traj = figures.gait_trajectory_data(pk, 0.015, fam["state"][k])

@@ -15,7 +15,6 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen.controllers import controller_vector
 from semifoot_gen.errors import InputError, ParameterError
-from semifoot_gen.hybrid import layout as L
 from semifoot_gen.models.registry import model_of
 
 MAX_STEPS_PER_PHASE = 200_000  # integrator steps in one phase before the run stops with "step_limit"
@@ -109,3 +108,12 @@ def full_state(model, state, name="state0") -> np.ndarray:
     if model.check_state is not None:
         model.check_state(y)
     return y
+
+
+def check_axis(params, name: str, values) -> None:
+    """InputError unless every value of a parameter grid gives valid parameters (checked at both ends)."""
+    for v in (float(np.min(values)), float(np.max(values))):
+        try:
+            params.replace(**{name: v})
+        except ParameterError as exc:
+            raise InputError(f"{name}={v:g} in the grid is outside the model's range: {exc}") from None

@@ -126,6 +126,13 @@ class Solver:
         return NW.jacobian(*self._args(), x, x, e.p, e.c, e.opts, m.n_state, m.n_aux,
                            self.fd if fd is None else fd, NW.CENTRAL)
 
+    def newton_only(self, x0):
+        """(converged, x): Newton alone, no multipliers or metrics (continuation steps)."""
+        e, m = self.eng, self.model
+        outcome, wst, x, res, its = NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts,
+                                             m.n_state, m.n_aux, self.tol, self.max_iter, self.fd, self.scheme, self.halvings)
+        return outcome == NW.CONVERGED, x
+
     def solve(self, x0, found_by="") -> Gait:
         e, m = self.eng, self.model
         outcome, wst, x, res, its = NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts,

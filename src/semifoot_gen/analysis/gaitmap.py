@@ -21,6 +21,7 @@ from semifoot_gen import _checks
 from semifoot_gen.analysis.continuation import continuation, error_gait
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.controllers import UVPDW
+from semifoot_gen.analysis.engine import check_axis
 from semifoot_gen.errors import InputError
 from semifoot_gen.models.registry import model_of
 
@@ -107,7 +108,7 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
         raise InputError(f"R and phi must be non-empty 1-D arrays; got shapes {Rs.shape} and {ph.shape}")
     if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
         raise InputError(f"workers={workers!r} must be an integer >= 1")
-    params.replace(R=float(Rs.max()))  # the model's own range of R (ParameterError before any work)
+    check_axis(params, "R", Rs)  # the model's own range of R, before any work
     ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
     base = params
     # options and the controller are checked once here, so a bad keyword is an error, not a map of errors

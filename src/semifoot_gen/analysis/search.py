@@ -6,44 +6,56 @@ In this order, returning the first gait that converges:
 2. walking ``settle_steps`` steps from each guess first, then Newton (a
    stable gait attracts the walk, so this finds stable gaits the guesses
    miss);
+   a stable gait ends the search at once; an unstable one found in 1-2 is
+   returned only when no guess leads to a stable one;
 3. (``search="full"``) continuation from each of the model's anchors
    (``model.anchors``: nearby walkers whose gaits steps 1-2 find, e.g. the
    same walker at R = 0.3 m, phi = 0.02 rad): the anchor's gait is followed
    along the straight line from the anchor's parameters (and virtual slope)
    to the target's, with the step halved where Newton fails (at most
-   ``MAX_HALVINGS`` times in a row).  This reaches gaits, stable or not, on
+   ``MAX_HALVINGS`` times in a row, at most ``MAX_STEPS`` steps).  This reaches gaits, stable or not, on
    the same family as the anchor's.
 
 A failure reports the closest miss (smallest residual) and says that every
-route was tried.
+route was tried.  The result's ``found_by`` says which route found it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
+
+import numpy as np
 
 SEARCHES = ("full", "guesses")
 FIRST_STEP = 0.25  # fraction of the anchor-to-target path of the first continuation step
-MAX_HALVINGS = 6
+MAX_HALVINGS = 6  # consecutive step halvings before a continuation gives up
+STEP_ITER = 12  # Newton iterations allowed at each continuation step
+MAX_STEPS = 40  # continuation steps (accepted or not) before giving up
+
+
+def _better(a, b):
+    """The closer miss of two failed searches."""
+    return b if a is None or (b is not None and b.residual < a.residual) else a
 
 
 def _from_guesses(slv, settle_steps):
-    best = None
-    model = slv.model
-    starts = model.guesses(slv.eng.params, slv.eng.controller)
+    """(gait, closest miss): a stable gait if steps 1-2 find one, else the first unstable one, else None."""
+    starts = slv.model.guesses(slv.eng.params, slv.eng.controller)
+    found, miss = None, None
     for i, x0 in enumerate(starts):
         g = slv.solve(x0, f"newton from guess {i}")
-        if g.converged:
-            return g, best
-        best = g if best is None or g.residual < best.residual else best
+        if g.converged and g.stable:
+            return g, None
+        found = found or (g if g.converged else None)
+        miss = _better(miss, None if g.converged else g)
     if settle_steps:
         for i, x0 in enumerate(starts):
             g = slv.solve(slv.settle(x0, settle_steps), f"newton after walking {settle_steps} steps from guess {i}")
-            if g.converged:
-                return g, best
-            best = g if best is None or g.residual < best.residual else best
-    return None, best
+            if g.converged and g.stable:
+                return g, None
+            found = found or (g if g.converged else None)
+            miss = _better(miss, None if g.converged else g)
+    return found, miss
 
 
 def blend(a, b, s):
@@ -58,27 +70,40 @@ def blend(a, b, s):
 
 
 def _continue(slv, anchor_gait, pa, ca, kw):
-    """Follow the anchor's gait to the target along the straight parameter path; None if it breaks off."""
-    from semifoot_gen.analysis.gait import find_gait
+    """Follow the anchor's gait to the target along the straight parameter path; None if it breaks off.
+
+    Intermediate points are Newton solves only (no multipliers), started from
+    the secant predictor through the last two points on the path.
+    """
+    from semifoot_gen.analysis.gait import solver
 
     target_p, target_c = slv.eng.params, slv.eng.controller
-    s, ds, g = 0.0, FIRST_STEP, anchor_gait
+    opts = {k: v for k, v in kw.items() if k != "max_iter"}
+    s, ds = 0.0, FIRST_STEP
+    a_slv = solver(pa, ca, **opts)
+    x = a_slv.section(anchor_gait.state)
+    prev = None  # (s, x) of the point before
     halvings = 0
-    while s < 1.0:
+    for _ in range(MAX_STEPS):
+        if s >= 1.0:
+            break
         s_try = min(1.0, s + ds)
-        p = blend(pa, target_p, s_try)
-        c = blend(ca, target_c, s_try)
-        opts = {k: v for k, v in kw.items() if k != "model_options"}
-        g_try = find_gait(p, c, guess=g, **opts, **(kw["model_options"] or {}))
-        if g_try.converged:
-            s, g, halvings = s_try, g_try, 0
+        step = solver(blend(pa, target_p, s_try), blend(ca, target_c, s_try), max_iter=STEP_ITER, **opts)
+        x0 = x if prev is None else x + (x - prev[1]) * (s_try - s) / (s - prev[0])
+        ok, x_new = step.newton_only(x0)
+        if not ok and prev is not None:
+            ok, x_new = step.newton_only(x)
+        if ok:
+            prev, s, x, halvings = (s, x), s_try, x_new, 0
             ds = min(2.0 * ds, 1.0)
         else:
             halvings += 1
             if halvings > MAX_HALVINGS:
                 return None
             ds *= 0.5
-    return g
+    if s < 1.0:
+        return None
+    return slv.solve(x, "continuation")
 
 
 def default_search(slv, settle_steps, search, kw):
@@ -98,11 +123,13 @@ def default_search(slv, settle_steps, search, kw):
             if not ga.converged:
                 continue
             g = _continue(slv, ga, pa, ca, kw)
-            if g is not None:
+            if g is not None and g.converged:
                 return dataclasses.replace(g, found_by=f"continuation from {_describe(pa, ca, target)}")
         tried += " and continuation from the model's anchors"
     if best is None:
-        return best
+        from semifoot_gen.analysis.gait import failed_gait
+
+        return failed_gait(slv.model, slv.full(np.full(slv.model.n_section, np.nan)), "no_guess", "the model has no guesses")
     return dataclasses.replace(best, reason=best.reason + f" ({tried})")
 
 

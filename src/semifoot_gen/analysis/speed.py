@@ -27,6 +27,7 @@ import math
 
 from semifoot_gen import _checks
 from semifoot_gen.analysis.gait import find_gait
+from semifoot_gen.analysis.engine import check_axis
 from semifoot_gen.errors import InputError
 
 
@@ -117,7 +118,7 @@ def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find
     R = np.asarray(_checks.angles(R_values, "R", 0.0, math.inf, hi_open=False), float)
     if R.ndim != 1 or R.size == 0:
         raise InputError(f"R_values must be a non-empty 1-D array; got shape {R.shape}")
-    params.replace(R=float(R.max()))  # the model's own range of R, before any work
+    check_axis(params, "R", R)  # the model's own range of R, before any work
     p0 = params.replace(R=float(R_ref))
     base = find_gait(p0, controller, **find_kw)
     if not base.converged:

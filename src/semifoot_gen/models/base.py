@@ -41,6 +41,7 @@ class HybridModel:
     anchors         (params, controller) -> [(params, controller)] of gaits the guesses find,
                     to continue from when the target's own guesses fail
     options         model-specific simulation options (ModelOption)
+    links           landmark pairs (kernels' POINT_NAMES) drawn as the model's stick figure
     check_state     model-specific checks of a start state (raises InputError), or None
     walk_problems   params -> list of reasons these parameters cannot walk, or None
     capabilities    name -> implementation (impact_matrix, heel_strike, knee_strike, ...)
@@ -60,6 +61,7 @@ class HybridModel:
     guesses: Callable
     anchors: Callable
     options: tuple = ()
+    links: tuple = ()  # (point, point) name pairs drawn as the stick figure (figures/gait.py)
     check_state: Callable | None = None  # extra checks of a start state (raises InputError)
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
     capabilities: dict = dataclasses.field(default_factory=dict)

@@ -185,6 +185,7 @@ MODEL = HybridModel(
     guesses=guesses,
     anchors=anchors,
     walk_problems=walk_problems,
+    links=(("stance_foot", "hip"), ("hip", "swing_foot")),
     capabilities={
         "heel_strike": _heel_strike,
         "contact_force": True,

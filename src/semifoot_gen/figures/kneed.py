@@ -1,10 +1,10 @@
 """Figs. 3 and 4 of the paper (kneed biped): data functions that return arrays, and matplotlib plots.
 
-    from semifoot_gen.figures_kneed import fig3_data, plot_fig3, fig4_data, plot_fig4
+    from semifoot_gen.figures.kneed import fig3_data, plot_fig3, fig4_data, plot_fig4
     d = fig3_data()            # the kneed UVPDW gait, phi = 0.015 rad, R = 0.4 m
     plot_fig3(d, "out/fig3")   # writes out/fig3.png and out/fig3.pdf
 
-One command: ``python -m semifoot_gen.figures_kneed OUT_DIR`` (both figures).
+One command: ``python -m semifoot_gen.figures.kneed OUT_DIR`` (both figures).
 """
 
 from __future__ import annotations
@@ -14,24 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
+from semifoot_gen.analysis.gait import find_gait
+from semifoot_gen.analysis.simulate import simulate
 from semifoot_gen.controllers import UVPDW
-from semifoot_gen.kneed_gait import find_kneed_gait
+from semifoot_gen.figures.common import _plt, save
+from semifoot_gen.figures.gait import world_points
 from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.kneed_walking import simulate_kneed
-from semifoot_gen.walking import frame_offsets
 
 PHI = 0.015  # rad, Fig. 3
 R_FIG3 = 0.4  # m, Fig. 3
 M3_FIG4 = np.linspace(0.5, 4.5, 9)  # kg, nine shank masses with m2 + m3 = 5 kg
-
-
-def world_points(params: KneedParams, traj) -> np.ndarray:
-    """(N, 8, 2) landmark positions (rows as generated/kneed.py: points) in the world frame [m]."""
-    from semifoot_gen.dynamics import points
-
-    P = points(params, traj.theta)
-    off = frame_offsets(params.heel_strike_params(), traj.impacts.theta_minus)
-    return P + off[traj.step][:, None, :]
 
 
 def fig3_data(params: KneedParams | None = None, phi: float = PHI, steps: int = 3) -> dict:
@@ -41,10 +33,10 @@ def fig3_data(params: KneedParams | None = None, phi: float = PHI, steps: int = 
     Raises RuntimeError if no gait is found.
     """
     p = KneedParams(R=R_FIG3) if params is None else params
-    gait = find_kneed_gait(p, UVPDW(phi=phi))
+    gait = find_gait(p, UVPDW(phi=phi))
     if not gait.converged:
         raise RuntimeError(f"fig3_data: no kneed UVPDW gait for {p}: {gait.reason}")
-    tr = simulate_kneed(p, UVPDW(phi=phi), gait.state, steps=steps, h_max=0.01)
+    tr = simulate(p, UVPDW(phi=phi), gait.state, steps=steps, h_max=0.01)
     return dict(params=p, phi=phi, gait=gait, t=tr.t, theta=tr.theta, points=world_points(p, tr), step=tr.step,
                 phase=tr.phase, clearance=tr.clearance)
 
@@ -64,14 +56,14 @@ def fig4_data(m3=None, total: float = 5.0, R: float = R_FIG3, phi: float = PHI, 
     rows, prev = [], None
     for v in m3s:
         p = base.replace(m2=total - float(v), m3=float(v))
-        g = find_kneed_gait(p, UVPDW(phi=phi), prev, allow_scuff=True) if prev is not None else None
+        g = find_gait(p, UVPDW(phi=phi), prev, allow_scuff=True) if prev is not None else None
         if g is None or not g.converged:
-            g = find_kneed_gait(p, UVPDW(phi=phi), allow_scuff=True)
+            g = find_gait(p, UVPDW(phi=phi), allow_scuff=True)
         if not g.converged:
             rows.append(dict(m3=float(v), converged=False, reason=g.reason))
             continue
         prev = g
-        tr = simulate_kneed(p, UVPDW(phi=phi), g.state, steps=1, allow_scuff=True, h_max=0.005)
+        tr = simulate(p, UVPDW(phi=phi), g.state, steps=1, allow_scuff=True, h_max=0.005)
         rows.append(dict(m3=float(v), converged=True, reason="", s=tr.t / g.period, theta1=tr.theta[:, 0],
                          clearance=tr.clearance, phase=tr.phase, min_clearance=tr.min_clearance, scuffs=tr.scuffs,
                          stable=g.stable, max_multiplier=g.max_multiplier))
@@ -96,21 +88,6 @@ def fig4_arrays(data: dict) -> dict:
         if r["converged"]:
             out[f"s_{i}"], out[f"clearance_{i}"] = np.asarray(r["s"]), np.asarray(r["clearance"])
     return out
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, stem):
-    from semifoot_gen.figures import save
-
-    return save(fig, stem)
 
 
 def plot_fig3(data: dict, stem) -> list[Path]:
@@ -139,7 +116,7 @@ def plot_fig3(data: dict, stem) -> list[Path]:
     g = data["gait"]
     ax.set_title(f"Kneed UVPDW, phi = {data['phi']} rad, R = {p.R} m: speed {g.speed:.3f} m/s, "
                  f"alpha {g.alpha:.3f} rad, max |multiplier| {g.max_multiplier:.3f} (blue: knee free)", fontsize=9)
-    return _save(fig, stem)
+    return save(fig, stem)
 
 
 def plot_fig4(data: dict, stem) -> list[Path]:
@@ -159,7 +136,7 @@ def plot_fig4(data: dict, stem) -> list[Path]:
     ax.set_ylabel("swing sole clearance [mm]")
     ax.set_title(f"Fig. 4: foot clearance, m2 + m3 = {data['total']} kg, R = {data['R']} m, phi = {data['phi']} rad", fontsize=9)
     ax.legend(fontsize=7, ncol=2)
-    return _save(fig, stem)
+    return save(fig, stem)
 
 
 def main(argv=None) -> int:

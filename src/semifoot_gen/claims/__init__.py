@@ -1,0 +1,124 @@
+"""The claims report: each numerically checkable statement of the paper, checked.
+
+Every claim is a function ``check_<id>(...)`` that takes the parameters and
+grid it needs, computes the numbers and returns a :func:`claim` record whose
+verdict follows from those numbers alone (``holds``, ``qualified`` or
+``fails``; ``unavailable`` when the search found no gait to check on,
+``error`` when the check itself crashed).  Change an input and
+the verdict moves: the tests do exactly that.
+
+:func:`run_all` runs every check on the report's default inputs;
+:func:`write_report` writes ``claims.json`` (a list of objects with ``id``,
+``statement``, ``verdict``, ``check``, ``evidence``, ``inputs``) and
+``claims.md``.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from semifoot_gen.claims.base import VERDICTS, claim, parameter_family
+from semifoot_gen.claims.gait_claims import (
+    check_rterm_small, check_speed_rises_with_R, check_uvpdw_needs_R, find_gait_robust, gait_family,
+    smallest_stable_R, speed_split,
+)
+from semifoot_gen.claims.impact_claims import (
+    check_closed_forms, check_mcgeer_wheel, check_N_psd, check_optimal_R_eq_l, check_sigma1_monotone,
+    check_sigma1_twice_N, check_sigma2_zero, check_zero_dissipation, sigma1_minimisers,
+)
+from semifoot_gen.outputs import dumps
+from semifoot_gen.params import CompassParams
+
+CHECKS = {
+    "sigma1_monotone_in_R": check_sigma1_monotone,
+    "optimal_R_eq_l": check_optimal_R_eq_l,
+    "sigma2_zero_on_lines": check_sigma2_zero,
+    "sigma1_equals_2N": check_sigma1_twice_N,
+    "zero_dissipation_condition": check_zero_dissipation,
+    "mcgeer_wheel": check_mcgeer_wheel,
+    "closed_forms_match_printed": check_closed_forms,
+    "N_positive_semidefinite": check_N_psd,
+    "rterm_of_dXg_small": check_rterm_small,
+    "speed_rises_with_R": check_speed_rises_with_R,
+    "uvpdw_needs_R": check_uvpdw_needs_R,
+}
+
+
+def quick_inputs() -> dict:
+    """Coarse inputs for a first look and for the tests."""
+    p = CompassParams()
+    R, al = np.linspace(0, 1, 21), np.linspace(0, 0.6, 13)
+    return {
+        "sigma1_monotone_in_R": dict(R=R, alpha=al, family=parameter_family(2)),
+        "optimal_R_eq_l": dict(R=R, alpha=al),
+        "sigma2_zero_on_lines": dict(R=R, alpha=al),
+        "sigma1_equals_2N": dict(alpha=al),
+        "zero_dissipation_condition": dict(family=parameter_family(2), alpha=np.linspace(0.1, 0.5, 3)),
+        "mcgeer_wheel": dict(alpha=al),
+        "closed_forms_match_printed": dict(family=parameter_family(2), alpha=al),
+        "N_positive_semidefinite": dict(R=R, alpha=al),
+        "rterm_of_dXg_small": dict(params=p, R_values=np.array([0.2, 0.4])),
+        "speed_rises_with_R": dict(params=p, R_values=np.array([0.2, 0.3])),
+        "uvpdw_needs_R": dict(params=p, phis=(0.015,), R_values=np.array([0.0, 0.1, 0.2])),
+    }
+
+
+def run_all(quick=False, progress=True, only=None) -> dict:
+    from tqdm import tqdm
+
+    inputs = quick_inputs() if quick else {}
+    results = []
+    ids = [i for i in CHECKS if only is None or i in only]
+    for cid in tqdm(ids, desc="claims", disable=None if progress else True):
+        t0 = time.perf_counter()
+        try:
+            c = CHECKS[cid](**inputs.get(cid, {}))
+        except Exception as exc:  # noqa: BLE001  (a crashed check is reported, never hidden)
+            c = claim(cid, "", "error", "", {"summary": f"{type(exc).__name__}: {exc}",
+                                             "traceback": traceback.format_exc(limit=4)}, {})
+        c["seconds"] = round(time.perf_counter() - t0, 2)
+        results.append(c)
+    return {"claims": results, "quick": bool(quick)}
+
+
+def summary_line(report) -> str:
+    counts = {}
+    for c in report["claims"]:
+        counts[c["verdict"]] = counts.get(c["verdict"], 0) + 1
+    return f"{len(report['claims'])} claims: " + ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+
+
+def write_report(report, out) -> list[Path]:
+    from semifoot_gen.outputs import toolchain
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    clean = [{k: v for k, v in c.items() if k != "seconds"} for c in report["claims"]]
+    js = out / "claims.json"
+    js.write_text(dumps(clean))
+    md = out / "claims.md"
+    md.write_text(markdown(report, toolchain()))
+    return [md, js]
+
+
+def markdown(report, tc) -> str:
+    lines = ["# Claims report: Asano & Luo, semicircular feet and heel-strike dissipation", "",
+             "Each statement of the paper that can be checked numerically, the check that was run, the numbers, and a verdict "
+             "computed from them (`holds`, `qualified` = holds with the stated qualification, `fails` = counterexample given). "
+             "Machine-readable: `claims.json`. Rerun: `semifoot claims --out DIR`" + (" (this is a `--quick` run on coarse grids)" if report.get("quick") else "") + ".",
+             "", f"Toolchain: semifoot_gen {tc['semifoot_gen']}, kernels derived with SymPy {tc['kernels_sympy']} "
+             f"(derive sha256 {str(tc['kernels_derive_sha256'])[:12]}), numpy {tc['numpy']}, numba {tc['numba']}.", "",
+             "| claim | verdict | summary |", "|---|---|---|"]
+    for c in report["claims"]:
+        lines.append(f"| [{c['id']}](#{c['id'].lower()}) | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
+    for c in report["claims"]:
+        lines += ["", f"## {c['id']}", "", f"**Verdict: {c['verdict']}**", "", f"> {c['statement']}", "",
+                  f"*Check.* {c['check']}", "", f"*Result.* {c['evidence'].get('summary', '')}", "",
+                  "<details><summary>evidence and inputs (JSON)</summary>", "", "```json",
+                  dumps({"evidence": {k: v for k, v in c["evidence"].items() if k != "summary"}, "inputs": c["inputs"]}).rstrip(),
+                  "```", "", "</details>"]
+    return "\n".join(lines) + "\n"
