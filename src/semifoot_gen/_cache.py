@@ -5,44 +5,144 @@ calls a kernel (or a helper in another module) keeps its old machine code
 after ``make derive`` or an edit elsewhere.  So the runtime's cache files are
 dropped whenever any runtime source or generated kernel changes: a stamp of
 their hashes sits beside the cache files.
+
+The cache files live where numba's locators put them, first usable of:
+``$NUMBA_CACHE_DIR/<folder>_<sha1 of the folder path>`` (if set), the
+source folder's ``__pycache__``, the user-wide ``~/.cache/numba/<...>``.
+:func:`cache_folder` finds the same folder numba will use.  Where none is
+writable (a read-only install with a read-only home), numba would refuse
+``cache=True`` at import ("no locator available"); :func:`refresh` then
+points numba at a fresh temporary folder, removed at exit, and warns once:
+everything works, but compiles in every new process.
 """
 
 from __future__ import annotations
 
+import atexit
 import hashlib
+import os
+import shutil
+import tempfile
+import warnings
 from pathlib import Path
 
 STAMP = "semifoot_sources.sha256"
 
 
+class CacheWarning(RuntimeWarning):
+    """numba's cache cannot be kept on disk; compiled code lasts only for this process."""
+
+
 def sources_digest(*dirs: Path) -> str:
+    """SHA-256 over the names and bytes of every ``*.py`` in ``dirs`` (not recursive)."""
     h = hashlib.sha256()
     for d in dirs:
-        for path in sorted(d.glob("*.py")):
+        for path in sorted(Path(d).glob("*.py")):
             h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
-def refresh(runtime_dir: Path, generated_dir: Path) -> bool:
-    """Delete stale cache files of the runtime package; True if any were dropped.
+def _subpath(source_dir: Path) -> str:
+    """numba's folder name for the sources in ``source_dir`` under NUMBA_CACHE_DIR and the user-wide cache."""
+    try:
+        from numba.core.caching import _CacheLocator
 
-    Does nothing where the package folder is not writable (an installed wheel:
-    its sources cannot change without a reinstall, which numba notices).
-    """
-    cache = runtime_dir / "__pycache__"
-    digest = sources_digest(runtime_dir, generated_dir)
-    stamp = cache / STAMP
+        return _CacheLocator.get_suitable_cache_subpath(str(Path(source_dir) / "module.py"))
+    except (ImportError, AttributeError):  # same rule as numba >= 0.47
+        folder = os.path.abspath(source_dir)
+        return os.path.basename(folder) + "_" + hashlib.sha1(folder.encode()).hexdigest()
+
+
+def _user_wide_root() -> Path | None:
+    try:
+        from numba.misc.appdirs import AppDirs
+    except ImportError:
+        return None
+    return Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
+
+
+def _usable(folder: Path) -> bool:
+    """numba's own test (``_CacheLocator.ensure_cache_path``): the folder can be created and written."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError:
+        return False
+    return True
+
+
+def candidate_folders(source_dir: Path) -> list[Path]:
+    """The folders numba tries, in its order, for functions defined in ``source_dir``."""
+    from numba.core import config
+
+    source_dir = Path(source_dir).resolve()
+    out = []
+    if config.CACHE_DIR:
+        out.append(Path(config.CACHE_DIR) / _subpath(source_dir))
+    out.append(source_dir / "__pycache__")
+    root = _user_wide_root()
+    if root is not None:
+        out.append(root / _subpath(source_dir))
+    return out
+
+
+def cache_folder(source_dir: Path) -> Path | None:
+    """The folder numba will use for the cache files of functions in ``source_dir`` (None: none usable)."""
+    for folder in candidate_folders(source_dir):
+        if _usable(folder):
+            return folder
+    return None
+
+
+def _drop_stale(folder: Path, digest: str) -> bool:
+    """Delete the cache files in ``folder`` unless its stamp equals ``digest``; then stamp it. True if any dropped."""
+    stamp = folder / STAMP
     try:
         if stamp.read_text() == digest:
             return False
     except OSError:
         pass
+    stale = list(folder.glob("*.nbi")) + list(folder.glob("*.nbc"))
     try:
-        cache.mkdir(exist_ok=True)
-        stale = list(cache.glob("*.nbi")) + list(cache.glob("*.nbc"))
         for f in stale:
             f.unlink(missing_ok=True)
-        stamp.write_text(digest)
+        tmp = folder / f".{STAMP}.{os.getpid()}.tmp"
+        tmp.write_text(digest)
+        os.replace(tmp, stamp)
     except OSError:
         return False
     return bool(stale)
+
+
+def _temporary_cache() -> str:
+    """Point numba (and child processes) at a new temporary cache folder, removed at exit; warn once."""
+    from numba.core import config
+
+    tmp = tempfile.mkdtemp(prefix="semifoot-numba-cache-")
+    config.CACHE_DIR = tmp
+    os.environ["NUMBA_CACHE_DIR"] = tmp  # worker processes compile into the same folder
+    atexit.register(shutil.rmtree, tmp, True)
+    warnings.warn(
+        "no writable folder for numba's cache (the package folder, NUMBA_CACHE_DIR and the user cache are read-only "
+        f"or unset): compiled code is kept in {tmp} for this process only, so every run compiles again; "
+        "set NUMBA_CACHE_DIR to a writable folder to keep it",
+        CacheWarning, stacklevel=3,
+    )
+    return tmp
+
+
+def refresh(runtime_dir: Path, generated_dir: Path) -> bool:
+    """Make the cache folders numba will use for both source folders fresh; True if stale files were dropped.
+
+    Call before any ``cache=True`` function is defined.  Falls back to a
+    temporary cache folder (one :class:`CacheWarning`) where no folder is writable.
+    """
+    digest = sources_digest(runtime_dir, generated_dir)
+    folders = [cache_folder(d) for d in (runtime_dir, generated_dir)]
+    if None in folders:
+        _temporary_cache()
+        folders = [cache_folder(d) for d in (runtime_dir, generated_dir)]
+    dropped = False
+    for folder in dict.fromkeys(f for f in folders if f is not None):
+        dropped |= _drop_stale(folder, digest)
+    return dropped

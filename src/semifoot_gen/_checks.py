@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from semifoot_gen.errors import InputError
@@ -53,3 +55,45 @@ def angles(x, name: str, lo: float, hi: float, lo_open=False, hi_open=True):
         lb, rb = "(" if lo_open else "[", ")" if hi_open else "]"
         raise InputError(f"{name}={arr[idx]} at index {idx} is outside {lb}{lo}, {hi}{rb}")
     return arr
+
+
+GiB = 2.0**30
+MEMORY_FRACTION = 0.5  # a grid may use at most this share of the memory available now
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation: MemAvailable of /proc/meminfo, else sysconf; None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_grid_memory(n_points, bytes_per_point, what: str, available=None) -> None:
+    """Raise InputError if ``n_points`` x ``bytes_per_point`` exceeds MEMORY_FRACTION of the available memory.
+
+    ``what`` names the grid in the message (e.g. "--R x --alpha grid of 10^10 points");
+    ``available`` [bytes] overrides the machine's figure (tests).  The message
+    gives the estimate and the limit in GiB.  No check where the available
+    memory cannot be read.
+    """
+    for name, v in (("n_points", n_points), ("bytes_per_point", bytes_per_point)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not v >= 0 or not np.isfinite(v):
+            raise InputError(f"check_grid_memory: {name}={v!r} must be a finite number >= 0")
+    avail = available_memory() if available is None else available
+    if avail is None:
+        return
+    need = float(n_points) * float(bytes_per_point)
+    limit = MEMORY_FRACTION * avail
+    if need > limit:
+        raise InputError(
+            f"{what}: {int(n_points):,} points need about {need / GiB:.3g} GiB of memory, more than the limit of "
+            f"{limit / GiB:.3g} GiB ({MEMORY_FRACTION:.0%} of the {avail / GiB:.3g} GiB available); use fewer points"
+        )

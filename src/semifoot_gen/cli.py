@@ -1,6 +1,6 @@
 """The ``semifoot`` command line (console script, pyproject.toml: semifoot_gen.cli:main).
 
-    semifoot derive [--check]                  re-derive generated/ (same as `make derive`)
+    semifoot [--debug] derive [--check]        re-derive generated/ (same as `make derive`)
     semifoot sweep  [-p NAME=VALUE ...] [--params FILE.toml] [--R A:B:N] [--alpha A:B:N] -o out.npz|out.csv
     semifoot gait   [--controller uvpdw|passive] [--phi RAD] [-p ...] -o gait.npz
     semifoot gait-map [--R A:B:N] [--phi A:B:N] -o map.npz
@@ -8,143 +8,48 @@
     semifoot claims  --out DIR
     semifoot paper   --out DIR                  everything above into DIR (`make run`)
 
-Bad input (an unknown parameter, R > l, an unreadable or unparsable TOML
-file, a malformed range) gives a one-line error on stderr and exit code 2.
+Every input is checked before any work, all problems at once, in one line on
+stderr.  Exit codes (cli_args.EXIT_CODES): 0 success, 1 no gait / a claim
+computation failed, 2 bad input, 3 a bug (traceback with --debug), 130
+interrupted.  Files are written atomically with their provenance (outputs.py).
+Parsing helpers live in cli_args.py, the parser in cli_parser.py.
 """
 
 from __future__ import annotations
 
-import argparse
-import dataclasses
+import inspect
 import subprocess
 import sys
 import time
-import tomllib
+import traceback
 from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.errors import InputError, KernelManifestError, ParameterError, WalkingError
+from semifoot_gen import cli_args as A
+from semifoot_gen import cli_parser
+from semifoot_gen.cli_args import CLIError, build_params, parse_range, read_toml  # noqa: F401  (public names)
+from semifoot_gen.errors import InputError, KernelManifestError, OutputError, ParameterError, WalkingError
 
-PROG = "semifoot"
-
-UNITS = """\
-units: lengths m, masses kg, angles rad (from the vertical), g m/s^2, leg inertia
-I kg m^2, time s, speed m/s, energy J, singular values of N kg m^2.
-
-compass parameters (Table I defaults): m_H=10 kg (hip mass), m=5 kg (each leg's
-mass), l=1 m (leg length), a=0.5 m (leg mass from the leg's lower end; b=l-a),
-R=0 m (foot radius, 0 <= R <= l), g=9.81 m/s^2, gamma=0 rad (slope, downhill
-towards +X), I=0 kg m^2.  Give them as -p NAME=VALUE (repeatable) or in a TOML
-file (--params FILE): top-level keys or a [params] table, e.g.
-    [params]
-    m_H = 10.0
-    R = 0.3
-Flags override the file.  Ranges are START:STOP:NUM (inclusive, NUM points) or
-a comma list: --R 0:1:101, --alpha 0,0.1,0.2.
-"""
+PROG = A.PROG
+SWEEP_BYTES_PER_POINT = 64  # sigma1, sigma2, the CSV's R/alpha columns, the NPZ writer's copies [bytes]
+MAP_BYTES_PER_POINT = 4096  # a Gait per point while the map runs, then ~20 arrays [bytes]
+R_BOUND = {"CompassParams": "l", "KneedParams": "l3"}  # the field bounding the foot radius R
 
 
-class CLIError(Exception):
-    """A bad command line or input file: printed as one line, exit code 2."""
-
-
-# ------------------------------------------------------------------ parameters
-def _param_classes() -> dict:
-    from semifoot_gen.params import CompassParams
-
-    classes = {"compass": CompassParams}
+def _gather(problems: list, fn, *args, **kw):
+    """``fn(*args, **kw)``, or None with its CLIError/ParameterError/InputError message appended to ``problems``."""
     try:
-        from semifoot_gen import KneedParams  # issue 4
-    except ImportError:
-        pass
-    else:
-        classes["kneed"] = KneedParams
-    return classes
+        return fn(*args, **kw)
+    except (CLIError, ParameterError, InputError) as exc:
+        problems.append(str(exc))
+        return None
 
 
-def _parse_value(text: str, name: str):
-    try:
-        return float(text)
-    except ValueError:
-        raise CLIError(f"parameter {name}={text!r} is not a number") from None
-
-
-def read_toml(path) -> dict:
-    """The parsed TOML file (OSError / TOMLDecodeError propagate to main)."""
-    with open(path, "rb") as f:
-        try:
-            return tomllib.load(f)
-        except UnicodeDecodeError:
-            raise CLIError(f"{path} is not a UTF-8 text (TOML) file") from None
-
-
-def build_params(model: str, toml_path=None, sets=(), fixed=()):
-    """Parameter dataclass of ``model`` from a TOML file and NAME=VALUE overrides.
-
-    ``fixed`` names parameters the subcommand sets itself (e.g. R in a sweep);
-    giving them is not an error but they are ignored with a note.
-    """
-    classes = _param_classes()
-    if model not in classes:
-        avail = ", ".join(sorted(classes))
-        raise CLIError(f"unknown model {model!r} (available in this install: {avail})")
-    cls = classes[model]
-    known = [f.name for f in dataclasses.fields(cls)]
-    values: dict = {}
-    if toml_path is not None:
-        doc = read_toml(toml_path)
-        table = doc.get("params", doc) if isinstance(doc.get("params"), dict) else doc
-        for k, v in table.items():
-            if isinstance(v, dict):
-                raise CLIError(f"{toml_path}: unexpected table [{k}]; parameters go at top level or in [params]")
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise CLIError(f"{toml_path}: parameter {k} = {v!r} is not a number")
-            values[k] = float(v)
-    for item in sets:
-        name, eq, val = item.partition("=")
-        if not eq:
-            raise CLIError(f"-p expects NAME=VALUE, got {item!r}")
-        values[name.strip()] = _parse_value(val.strip(), name.strip())
-    unknown = sorted(set(values) - set(known))
-    if unknown:
-        raise CLIError(f"unknown parameter {', '.join(unknown)} for the {model} model (known: {', '.join(known)})")
-    for name in fixed:
-        if name in values:
-            print(f"{PROG}: note: parameter {name}={values.pop(name)} ignored ({name} is swept; give --{name} RANGE)", file=sys.stderr)
-    return cls(**values)  # ParameterError lists every problem
-
-
-def parse_range(text: str, name: str) -> np.ndarray:
-    """START:STOP:NUM (inclusive) or a comma list, as a float array."""
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            lo, hi, num = float(parts[0]), float(parts[1]), int(parts[2])
-            if num < 1:
-                raise ValueError
-            arr = np.linspace(lo, hi, num)
-        else:
-            arr = np.array([float(t) for t in text.split(",") if t.strip()])
-            if arr.size == 0:
-                raise ValueError
-    except ValueError:
-        raise CLIError(f"--{name} {text!r}: expected START:STOP:NUM (NUM >= 1) or a comma list of numbers") from None
-    if not np.all(np.isfinite(arr)):
-        raise CLIError(f"--{name} {text!r}: values must be finite")
-    return arr
-
-
-def _add_param_args(ap, with_model=True):
-    if with_model:
-        ap.add_argument("--model", default="compass", help="compass (Fig. 1) or kneed (Fig. 2, issue 4); default compass")
-    ap.add_argument("--params", metavar="FILE.toml", type=Path, help="parameters from a TOML file (see units below)")
-    ap.add_argument(
-        "-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
-        help="set one parameter, e.g. -p m_H=10 -p R=0.3 (repeatable; overrides the file)",
-    )
+def _keyword_defaults(func) -> dict:
+    """The keyword defaults of ``func`` (its tolerances and limits), as recorded in the files."""
+    return {n: p.default for n, p in inspect.signature(func).parameters.items()
+            if p.default is not inspect.Parameter.empty and isinstance(p.default, (int, float, str, bool, type(None)))}
 
 
 # ------------------------------------------------------------------ subcommands
@@ -163,6 +68,7 @@ def cmd_derive(args) -> int:
             "derive/ is not available: `semifoot derive` needs the source checkout "
             "(git clone, then `pip install -e .[derive]`); an installed wheel ships only the generated kernels"
         )
+    A.fail_if(A.output_dir_problems(args.out) if args.out is not None else [])
     cmd = [sys.executable, "-m", "derive"]
     if args.check:
         cmd.append("--check")
@@ -172,7 +78,7 @@ def cmd_derive(args) -> int:
 
 
 def sweep_data(params, R, alpha, progress=True) -> dict:
-    """sigma1, sigma2 of N on R x alpha (rows R), computed in chunks of R for the progress bar."""
+    """sigma1, sigma2 [kg m^2] of N on R [m] x alpha [rad] (rows R), in chunks of R (progress bar, Ctrl-C)."""
     from tqdm import tqdm
 
     from semifoot_gen.impact import sv_sweep
@@ -188,53 +94,68 @@ def sweep_data(params, R, alpha, progress=True) -> dict:
     return {"R": R, "alpha": alpha, "sigma1": s1, "sigma2": s2}
 
 
-def provenance(params, **extra) -> dict:
-    from semifoot_gen.outputs import params_record, toolchain
+def _sweep_inputs(args):
+    """(params, R, alpha) of `semifoot sweep`, every problem reported at once."""
+    from semifoot_gen import _checks
 
-    return {"params": params_record(params), "toolchain": toolchain(), **extra}
-
-
-def _write_table(out: Path, arrays: dict, long_columns: dict, meta: dict) -> Path:
-    from semifoot_gen import outputs
-
-    suffix = out.suffix.lower()
-    if suffix == ".npz":
-        return outputs.save_npz(out, arrays, meta)
-    if suffix == ".csv":
-        return outputs.save_csv(out, long_columns, meta)
-    raise CLIError(f"output {out}: use a .npz or .csv file name")
+    problems = A.output_file_problems(args.out, (".npz", ".csv"))
+    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",))
+    R = None
+    if args.R is not None:
+        R = _gather(problems, parse_range, args.R, "R")
+    elif params is not None:
+        R = np.linspace(0.0, getattr(params, R_BOUND.get(type(params).__name__, "l")), 101)
+    alpha = _gather(problems, parse_range, args.alpha, "alpha")
+    if params is not None and R is not None:
+        problems += A.range_problems(params, "R", R, "--R")
+    if alpha is not None:
+        _gather(problems, _checks.angles, alpha, "--alpha", 0.0, np.pi / 2)
+    if R is not None and alpha is not None:
+        problems += A.grid_memory_problems(R.size * alpha.size, SWEEP_BYTES_PER_POINT, "the --R x --alpha grid")
+    A.fail_if(problems)
+    return params, R, alpha
 
 
 def cmd_sweep(args) -> int:
-    params = build_params(args.model, args.params, args.sets, fixed=("R",))
-    R = parse_range(args.R, "R") if args.R else np.linspace(0.0, params.l, 101)
-    alpha = parse_range(args.alpha, "alpha")
-    if args.out.suffix.lower() not in (".npz", ".csv"):
-        raise CLIError(f"output {args.out}: use a .npz or .csv file name")
+    from semifoot_gen import outputs
+
+    params, R, alpha = _sweep_inputs(args)
     data = sweep_data(params, R, alpha, progress=not args.quiet)
-    meta = provenance(params, kind="sv_sweep", grid={"R": R, "alpha": alpha},
-                      note="sigma1 >= sigma2: eigenvalues of N (eq. 20, 29) [kg m^2]; rows R [m], columns alpha [rad]")
-    RR, AA = np.meshgrid(data["R"], data["alpha"], indexing="ij")
-    path = _write_table(args.out, data, {"R": RR, "alpha": AA, "sigma1": data["sigma1"], "sigma2": data["sigma2"]}, meta)
+    meta = outputs.provenance(params, kind="sv_sweep", grid={"R": R, "alpha": alpha},
+                              note="sigma1 >= sigma2: eigenvalues of N (eq. 20, 29) [kg m^2]; rows R [m], columns alpha [rad]")
+    if args.out.suffix.lower() == ".csv":
+        RR, AA = np.meshgrid(R, alpha, indexing="ij")
+        path = outputs.save_csv(args.out, {"R": RR, "alpha": AA, "sigma1": data["sigma1"], "sigma2": data["sigma2"]}, meta)
+    else:
+        path = outputs.save_npz(args.out, data, meta)
     s1 = data["sigma1"]
     if not args.quiet:
-        print(
-            f"sweep: {R.size} x {alpha.size} grid, sigma1 in [{s1.min():.6g}, {s1.max():.6g}] kg m^2, "
-            f"max |sigma2| {np.abs(data['sigma2']).max():.6g}; wrote {path}"
-        )
-    return 0
+        print(f"sweep: {R.size} x {alpha.size} grid, sigma1 in [{s1.min():.6g}, {s1.max():.6g}] kg m^2, "
+              f"max |sigma2| {np.abs(data['sigma2']).max():.6g}; wrote {path}")
+    return A.EXIT_OK
 
 
-def _controller(args):
+def _gait_inputs(args):
+    """(params, controller) of `semifoot gait`, every problem reported at once."""
     from semifoot_gen.controllers import UVPDW, Passive
 
+    problems = A.output_file_problems(args.out, (".npz",)) if args.out is not None else []
+    params = _gather(problems, build_params, args.model, args.params, args.sets)
     if args.controller == "passive":
-        return Passive()
-    return UVPDW(phi=args.phi)
+        ctrl = Passive()
+        if args.phi is not None:
+            problems.append(f"--phi {args.phi} has no meaning for --controller passive (passive walking is driven by "
+                            "the slope: give -p gamma=RAD); drop --phi or use --controller uvpdw")
+    else:
+        ctrl = _gather(problems, UVPDW, phi=0.015 if args.phi is None else args.phi)
+    if params is not None and ctrl is not None:
+        _gather(problems, ctrl.check, params)
+    A.fail_if(problems)
+    return params, ctrl
 
 
 def gait_record(gait) -> dict:
-    """The Gait fields as plain arrays/floats (issue 3's Gait)."""
+    """The Gait fields as plain arrays/floats."""
     rec = {}
     for name in ("state", "period", "step_length", "speed", "alpha", "energy_loss", "multipliers", "residual", "converged"):
         rec[name] = np.asarray(getattr(gait, name))
@@ -243,18 +164,14 @@ def gait_record(gait) -> dict:
 
 
 def cmd_gait(args) -> int:
+    from semifoot_gen import outputs
     from semifoot_gen.gait import find_gait
 
-    params = build_params(args.model, args.params, args.sets)
-    ctrl = _controller(args)
+    params, ctrl = _gait_inputs(args)
     gait = find_gait(params, ctrl)
     rec = gait_record(gait)
-    meta = provenance(params, kind="gait", controller=repr(ctrl))
     if args.out is not None:
-        if args.out.suffix.lower() != ".npz":
-            raise CLIError(f"output {args.out}: gaits are written as .npz")
-        from semifoot_gen import outputs
-
+        meta = outputs.provenance(params, kind="gait", controller=repr(ctrl), options={"find_gait": _keyword_defaults(find_gait)})
         outputs.save_npz(args.out, {k: (v.real if np.iscomplexobj(v) else v) for k, v in rec.items()}
                          | {"multipliers_imag": np.imag(rec["multipliers"])}, meta)
     mult = np.abs(np.asarray(gait.multipliers)) if gait.converged else np.array([np.nan])
@@ -265,157 +182,156 @@ def cmd_gait(args) -> int:
         f"max|multiplier|={np.nanmax(mult):.6g} residual={float(gait.residual):.3g}"
         + (f"; wrote {args.out}" if args.out is not None else "")
     )
-    return 0 if gait.converged else 1
+    return A.EXIT_OK if gait.converged else A.EXIT_FAILED
 
 
 def gait_map_data(params, R, phi, progress=True) -> dict:
-    """UVPDW gaits on R x phi (rows R, in parallel over the cores: gaitmap.gait_map) as plain arrays."""
+    """UVPDW gaits on R [m] x phi [rad] (rows R, gaitmap.gait_map) as the arrays of GaitMap.
+
+    ``seconds`` (wall time) is written as NaN so that the file is deterministic
+    and still loads with ``GaitMap.load``.
+    """
     from semifoot_gen.gaitmap import gait_map
 
     arrays = gait_map(params, R, phi, progress=progress).as_arrays()
-    arrays.pop("seconds", None)  # wall time: not part of the (deterministic) data
+    arrays["seconds"] = np.nan
     return {k: np.asarray(v) for k, v in arrays.items()}
 
 
-def cmd_gait_map(args) -> int:
-    params = build_params(args.model, args.params, args.sets, fixed=("R",))
-    R = parse_range(args.R, "R")
-    phi = parse_range(args.phi, "phi")
-    if args.out.suffix.lower() != ".npz":
-        raise CLIError(f"output {args.out}: gait maps are written as .npz")
-    params.replace(R=float(R.max()))  # R > l: ParameterError before any work
+def _gait_map_inputs(args):
     from semifoot_gen.controllers import UVPDW
 
-    for ph in phi:
-        UVPDW(phi=float(ph))  # phi outside (0, pi/4): ParameterError before any work
-    data = gait_map_data(params, R, phi, progress=not args.quiet)
-    from semifoot_gen import outputs
+    problems = A.output_file_problems(args.out, (".npz",))
+    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",))
+    R = _gather(problems, parse_range, args.R, "R")
+    phi = _gather(problems, parse_range, args.phi, "phi")
+    if params is not None and R is not None:
+        problems += A.range_problems(params, "R", R, "--R")
+    if phi is not None:
+        for ph in dict.fromkeys((float(phi.min()), float(phi.max()))):
+            _gather(problems, lambda v: UVPDW(phi=v), ph)
+    if params is not None:
+        _gather(problems, UVPDW(phi=0.015).check, params)  # UVPDW maps need level ground
+    if R is not None and phi is not None:
+        problems += A.grid_memory_problems(R.size * phi.size, MAP_BYTES_PER_POINT, "the --R x --phi map")
+    A.fail_if([f"--phi: {p}" if p.startswith("invalid UVPDW") else p for p in problems])
+    return params, R, phi
 
-    outputs.save_npz(args.out, data, provenance(params, kind="gait_map", grid={"R": R, "phi": phi},
-                                                note="rows R [m], columns phi [rad]"))
+
+def cmd_gait_map(args) -> int:
+    from semifoot_gen import gaitmap, outputs
+    from semifoot_gen.gait import find_gait
+
+    params, R, phi = _gait_map_inputs(args)
+    data = gait_map_data(params, R, phi, progress=not args.quiet)
+    options = {"find_gait": {**_keyword_defaults(find_gait), **getattr(gaitmap, "MAP_FIND_DEFAULTS", {})},
+               "gait_map": _keyword_defaults(gaitmap.gait_map)}
+    outputs.save_npz(args.out, data, outputs.provenance(params, kind="gait_map", grid={"R": R, "phi": phi}, options=options,
+                                                        controller="UVPDW", note="rows R [m], columns phi [rad]; seconds: NaN"))
     if not args.quiet:
         print(f"gait-map: {R.size} x {phi.size} (R x phi): {int(data['exists'].sum())} gaits, "
               f"{int(data['stable'].sum())} stable; wrote {args.out}")
-    return 0
+    return A.EXIT_OK
 
 
 def cmd_figures(args) -> int:
     from semifoot_gen import figures
 
-    written = figures.all_figures(args.out, quick=args.quick, progress=not args.quiet)
-    for p in written:
+    A.fail_if(A.output_dir_problems(args.out))
+    for p in figures.all_figures(args.out, quick=args.quick, progress=not args.quiet):
         print(p)
-    return 0
+    return A.EXIT_OK
 
 
 def cmd_claims(args) -> int:
     from semifoot_gen import claims
 
+    A.fail_if(A.output_dir_problems(args.out))
     report = claims.run_all(quick=args.quick, progress=not args.quiet)
     paths = claims.write_report(report, args.out)
     print(claims.summary_line(report) + "; wrote " + ", ".join(str(p) for p in paths))
-    return 0 if all(c["verdict"] != "error" for c in report["claims"]) else 1
+    return A.EXIT_OK if all(c["verdict"] != "error" for c in report["claims"]) else A.EXIT_FAILED
 
 
 def cmd_paper(args) -> int:
     from semifoot_gen import paper
 
+    A.fail_if(A.output_dir_problems(args.out))
     t0 = time.perf_counter()
     index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet)
     print(f"paper: wrote {index} in {time.perf_counter() - t0:.1f} s")
-    return 0
+    return A.EXIT_OK
 
 
-# ------------------------------------------------------------------ parser
-def build_parser() -> argparse.ArgumentParser:
-    fmt = argparse.RawDescriptionHelpFormatter
-    ap = argparse.ArgumentParser(
-        prog=PROG,
-        description="Reproduce and audit Asano & Luo, 'The Effect of Semicircular Feet on Energy "
-        "Dissipation by Heel-strike in Dynamic Biped Locomotion'.",
-        epilog=UNITS, formatter_class=fmt,
-    )
-    import semifoot_gen
-
-    ap.add_argument("--version", action="version", version=f"semifoot_gen {semifoot_gen.__version__}")
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND", required=True)
-
-    p = sub.add_parser("derive", help="re-derive the numba kernels into generated/ (source checkout only)",
-                       description="Runs `python -m derive` in the source checkout (SymPy needed: pip install -e .[derive]).",
-                       formatter_class=fmt)
-    p.add_argument("--check", action="store_true", help="only compare a fresh derivation with generated/ (exit 1 on a difference)")
-    p.add_argument("--out", type=Path, help="write into this folder instead of generated/")
-    p.set_defaults(func=cmd_derive)
-
-    p = sub.add_parser("sweep", help="singular values sigma1 >= sigma2 of N (eq. 20) over R x alpha (Fig. 6)",
-                       description="sigma1, sigma2 [kg m^2] of the heel-strike matrix N(alpha) of eq. (20) on a grid of foot "
-                       "radius R [m] x half inter-leg angle alpha [rad]; Delta E_hs = -1/2 dtheta^T N dtheta.",
-                       epilog=UNITS, formatter_class=fmt)
-    _add_param_args(p)
-    p.add_argument("--R", metavar="RANGE", help="foot radii [m], within [0, l]; default 0:l:101")
-    p.add_argument("--alpha", metavar="RANGE", default="0:0.6:61", help="half inter-leg angles [rad], within [0, pi/2); default 0:0.6:61")
-    p.add_argument("-o", "--out", type=Path, required=True, help="output file, .npz (arrays) or .csv (long table)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
-    p.set_defaults(func=cmd_sweep)
-
-    p = sub.add_parser("gait", help="period-1 gait (fixed point of the step map) and its stability",
-                       description="Finds the period-1 gait of the walker: UVPDW (eq. 4) on level ground with virtual slope "
-                       "phi [rad], or passive walking on the slope gamma [rad] of the parameters.  Exit 1 if not converged.",
-                       epilog=UNITS, formatter_class=fmt)
-    _add_param_args(p)
-    p.add_argument("--controller", choices=("uvpdw", "passive"), default="uvpdw", help="default uvpdw")
-    p.add_argument("--phi", type=float, default=0.015, help="virtual slope of UVPDW [rad], default 0.015")
-    p.add_argument("-o", "--out", type=Path, help="write the gait to this .npz")
-    p.set_defaults(func=cmd_gait)
-
-    p = sub.add_parser("gait-map", help="UVPDW gaits over R x phi: existence, stability, speed, dissipation",
-                       description="Map of UVPDW gaits over foot radius R [m] x virtual slope phi [rad]: gait exists, "
-                       "max |Floquet multiplier|, speed [m/s], |Delta E_hs| per step [J].", epilog=UNITS, formatter_class=fmt)
-    _add_param_args(p)
-    p.add_argument("--R", metavar="RANGE", default="0:0.9:10", help="foot radii [m]; default 0:0.9:10")
-    p.add_argument("--phi", metavar="RANGE", default="0.005:0.03:6", help="virtual slopes [rad]; default 0.005:0.03:6")
-    p.add_argument("-o", "--out", type=Path, required=True, help="output .npz")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_gait_map)
-
-    for name, func, text in (
-        ("figures", cmd_figures, "Fig. 6 (a), (b), the compass UVPDW gait figures, Figs. 3 and 4 (PNG and PDF)"),
-        ("claims", cmd_claims, "the claims report (claims.md, claims.json): each checkable statement with a computed verdict"),
-        ("paper", cmd_paper, "everything: figures, data (.npz), claims report and an index README.md (`make run`)"),
-    ):
-        p = sub.add_parser(name, help=text, description=text + ".", epilog=UNITS, formatter_class=fmt)
-        p.add_argument("--out", type=Path, required=True, help="output folder (created)")
-        p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
-        p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
-        p.set_defaults(func=func)
-    return ap
-
-
+# ------------------------------------------------------------------ errors and main
 def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    if isinstance(exc, OSError) and exc.filename is not None:
-        text = f"cannot read {exc.filename}: {exc.strerror or text}"
-    elif isinstance(exc, tomllib.TOMLDecodeError):
-        text = f"invalid TOML: {text}"
+    """The message of a user error on one line (files: "cannot write X" / "cannot read X" / "X: reason")."""
+    if isinstance(exc, OutputError):
+        text = exc.strerror or str(exc)
+    elif isinstance(exc, OSError) and exc.filename is not None:
+        text = f"{exc.filename}: {exc.strerror or exc}"
+    else:
+        text = str(exc)
+    text = " ".join(text.split())
     return text or type(exc).__name__
 
 
-def _user_errors() -> tuple:
-    return (CLIError, ParameterError, InputError, KernelManifestError, WalkingError, OSError, tomllib.TOMLDecodeError)
+USER_ERRORS = (CLIError, ParameterError, InputError, KernelManifestError, OSError)
+
+
+def _options(args) -> dict:
+    """The command's options, as recorded in every file it writes."""
+    skip = {"func", "command", "sets", "params", "out", "debug"}
+    return {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k not in skip}
+
+
+def _report(prefix: str, exc: BaseException, debug: bool, argv: list) -> int:
+    """Print one line for ``exc`` (the traceback too under --debug); return the exit code."""
+    if debug:
+        traceback.print_exception(exc, file=sys.stderr)
+    if isinstance(exc, KeyboardInterrupt):
+        print(f"{prefix}: interrupted (no partial output written)", file=sys.stderr)
+        return A.EXIT_INTERRUPTED
+    if isinstance(exc, USER_ERRORS):
+        print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
+        return A.EXIT_INPUT
+    if isinstance(exc, MemoryError):
+        print(f"{prefix}: error: out of memory ({_one_line(exc)}); use a smaller grid", file=sys.stderr)
+        return A.EXIT_INPUT
+    if isinstance(exc, WalkingError):
+        print(f"{prefix}: failed: {_one_line(exc)}", file=sys.stderr)
+        return A.EXIT_FAILED
+    text = _one_line(exc)
+    text = text if len(text) <= 300 else text[:300] + " ..."
+    print(f"{prefix}: internal error, this is a bug in semifoot_gen: {type(exc).__name__}: {text} -- please report it "
+          f"with the output of `{PROG} --debug {' '.join(a for a in argv if a != '--debug') or 'COMMAND ...'}`", file=sys.stderr)
+    return A.EXIT_BUG
+
+
+def build_parser():
+    """The ``semifoot`` argparse parser (cli_parser.py), wired to the cmd_* functions here."""
+    return cli_parser.build_parser({"derive": cmd_derive, "sweep": cmd_sweep, "gait": cmd_gait, "gait_map": cmd_gait_map,
+                                    "figures": cmd_figures, "claims": cmd_claims, "paper": cmd_paper})
 
 
 def main(argv=None) -> int:
-    """Entry point; returns the exit code (0 ok, 1 a check or gait failed, 2 bad input)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Entry point; returns the exit code (0 ok, 1 no gait / a claim failed, 2 bad input, 3 a bug, 130 interrupted).
+
+    argparse's own errors and --help raise SystemExit (2 and 0).
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug, prefix = "--debug" in argv, PROG
     try:
-        return int(args.func(args) or 0)
-    except _user_errors() as exc:
-        print(f"{PROG} {args.command}: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
-        return 130
+        args = build_parser().parse_args(argv)
+        debug, prefix = args.debug, f"{PROG} {args.command}"
+        from semifoot_gen import outputs
+
+        with outputs.recording([PROG, *argv], _options(args)):
+            return int(args.func(args) or 0)
+    except SystemExit:
+        raise
+    except BaseException as exc:  # noqa: BLE001  (classified and reported in one line)
+        return _report(prefix, exc, debug, argv)
 
 
 if __name__ == "__main__":

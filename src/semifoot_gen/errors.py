@@ -19,3 +19,7 @@ class WalkingError(RuntimeError):
     def __init__(self, message, result=None):
         super().__init__(message)
         self.result = result
+
+
+class OutputError(OSError):
+    """An output file or folder could not be written (``filename`` names it); the old file, if any, is intact."""

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from semifoot_gen.params import CompassParams, validate
+from semifoot_gen.params import CompassParams, checked_new, validate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,8 +43,10 @@ class KneedParams:
     uses R = 0.4 m.
 
     Construction raises one :class:`ParameterError` (a ``ValueError``) that
-    lists every problem.
+    lists every problem, unknown field names included.
     """
+
+    __new__ = checked_new  # unknown names -> ParameterError (not a bare TypeError)
 
     m_H: float = 10.0
     m2: float = 3.5
@@ -58,7 +60,7 @@ class KneedParams:
     gamma: float = 0.0
 
     def __post_init__(self):
-        validate(self, _kneed_problems)
+        validate(self, KNEED_RULES)
 
     # ---------------------------------------------------------------- derived
     @property
@@ -110,28 +112,25 @@ class KneedParams:
         return dataclasses.asdict(self)
 
 
-def _kneed_problems(p: KneedParams) -> list[str]:
-    problems = []
-    if p.m_H <= 0:
-        problems.append(f"m_H={p.m_H} must be > 0 kg")
-    if p.m2 < 0:
-        problems.append(f"m2={p.m2} must be >= 0 kg")
-    if p.m3 <= 0:
-        problems.append(f"m3={p.m3} must be > 0 kg (a massless shank makes the free-knee inertia matrix singular)")
-    if p.l2 <= 0:
-        problems.append(f"l2={p.l2} must be > 0 m")
-    if p.l3 <= 0:
-        problems.append(f"l3={p.l3} must be > 0 m")
-    if not 0 <= p.b2 <= p.l2:
-        problems.append(f"b2={p.b2} must lie in [0, l2={p.l2}] m")
-    if not 0 < p.b3 <= p.l3:
-        problems.append(f"b3={p.b3} must lie in (0, l3={p.l3}] m")
-    if not 0 <= p.R <= p.l3:
-        problems.append(f"R={p.R} must lie in [0, l3={p.l3}] m (the foot sits on the shank)")
-    if p.g <= 0:
-        problems.append(f"g={p.g} must be > 0 m/s^2")
-    if not -math.pi / 4 < p.gamma < math.pi / 4:
-        problems.append(f"gamma={p.gamma} must lie in (-pi/4, pi/4) rad")
-    if not problems and not 0 < p.a1 < p.l1:
-        problems.append(f"the leg's centre of mass a1={p.a1} from its lower end must lie in (0, l1={p.l1}) m")
-    return problems
+_LINKS = ("m2", "m3", "l2", "l3", "b2", "b3")
+
+
+def _links_ok(p) -> bool:
+    return p.m2 >= 0 and p.m3 > 0 and p.l2 > 0 and p.l3 > 0 and 0 <= p.b2 <= p.l2 and 0 < p.b3 <= p.l3
+
+
+KNEED_RULES = (
+    (("m_H",), lambda p: p.m_H > 0, "m_H={m_H} must be > 0 kg"),
+    (("m2",), lambda p: p.m2 >= 0, "m2={m2} must be >= 0 kg"),
+    (("m3",), lambda p: p.m3 > 0, "m3={m3} must be > 0 kg (a massless shank makes the free-knee inertia matrix singular)"),
+    (("l2",), lambda p: p.l2 > 0, "l2={l2} must be > 0 m"),
+    (("l3",), lambda p: p.l3 > 0, "l3={l3} must be > 0 m"),
+    (("b2", "l2"), lambda p: 0 <= p.b2 <= p.l2, "b2={b2} must lie in [0, l2={l2}] m"),
+    (("b3", "l3"), lambda p: 0 < p.b3 <= p.l3, "b3={b3} must lie in (0, l3={l3}] m"),
+    (("R", "l3"), lambda p: 0 <= p.R <= p.l3, "R={R} must lie in [0, l3={l3}] m (the foot sits on the shank)"),
+    (("g",), lambda p: p.g > 0, "g={g} must be > 0 m/s^2"),
+    (("gamma",), lambda p: -math.pi / 4 < p.gamma < math.pi / 4, "gamma={gamma} must lie in (-pi/4, pi/4) rad"),
+    # derived from the link fields: checked only once they are all valid
+    (_LINKS, lambda p: not _links_ok(p) or 0 < p.a1 < p.l1,
+     "the leg's centre of mass a1 from its lower end must lie in (0, l1 = l2 + l3) m"),
+)

@@ -1,28 +1,135 @@
-"""Plain-data outputs (NPZ, CSV, JSON) that record their parameters and the toolchain.
+"""Plain-data outputs (NPZ, CSV, JSON, text) written atomically, each with its provenance.
 
-Every file written here carries a ``provenance`` record: the package
-version, the kernel manifest (SymPy version and hash of the derive sources
-the kernels came from), the numpy/numba versions, the parameters and the grid.
-Files are byte-deterministic: NPZ members get a fixed timestamp, JSON keys
-are sorted, floats are written with ``repr`` precision.
+Every file is written to a temporary file in the target's folder
+(``.NAME.XXXX.tmp.EXT``), flushed to disk and ``os.replace``d onto the
+target: a reader sees the old complete file or the new complete one, never a
+part; an interrupted or killed writer leaves the old file (and at worst a
+hidden ``.tmp`` file); of two concurrent writers the last rename wins and the
+file is complete.  Figures and other writers use :func:`atomic_path` (a path
+to hand to ``savefig``) or :func:`atomic_write` (an open file).
+
+Every data file carries a ``provenance`` record (:func:`provenance`): the
+parameters (swept fields as null, listed under ``swept``), the grid of swept
+axes, the options, the model, the toolchain (package, kernel manifest,
+Python, numpy, numba, scipy, SymPy versions) and the command line.  Files are
+byte-deterministic for a given command line: NPZ members get a fixed
+timestamp, JSON keys are sorted, floats are written with ``repr`` precision.
+Loaders: :func:`load_provenance` (any of .npz, .csv, .json), :func:`load_csv_meta`,
+:func:`load_json`.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import io
 import json
 import math
+import os
+import platform
+import sys
+import tempfile
 import zipfile
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
+from semifoot_gen.errors import InputError, OutputError
+
 ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
+_UMASK = None
+_RUN = contextvars.ContextVar("semifoot_run", default=None)  # (command, options) of the command running now
+
+
+# ------------------------------------------------------------------ atomic files
+def _file_mode() -> int:
+    """0o666 minus the process umask: the mode ``open()`` would give a new file."""
+    global _UMASK
+    if _UMASK is None:
+        _UMASK = os.umask(0o022)
+        os.umask(_UMASK)
+    return 0o666 & ~_UMASK
+
+
+def _write_error(path: Path, exc: OSError) -> OutputError:
+    err = OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}", str(path))
+    err.__cause__ = exc
+    return err
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; when the block ends normally, rename it onto ``path``.
+
+    The temporary name keeps the extension (``.fig6a.png.k2x9.tmp.png``), so
+    ``fig.savefig(tmp)`` or ``np.savez(tmp, ...)`` infer the right format.  On
+    any exception (KeyboardInterrupt included) the temporary file is removed
+    and ``path`` is left as it was.  OSErrors become :class:`OutputError`
+    ("cannot write PATH: reason").
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise _write_error(path, exc) from exc
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, _file_mode())
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise _write_error(path, exc) from exc
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+@contextlib.contextmanager
+def atomic_write(path, mode: str = "w", encoding: str | None = "utf-8"):
+    """``open(path, mode)`` that replaces ``path`` only once the block completes (see :func:`atomic_path`)."""
+    if mode not in ("w", "wb"):
+        raise InputError(f"atomic_write mode={mode!r}: use 'w' (text) or 'wb' (binary)")
+    with atomic_path(path) as tmp:
+        if mode == "wb":
+            with open(tmp, "wb") as f:
+                yield f
+        else:
+            with open(tmp, "w", encoding=encoding, newline="") as f:
+                yield f
+
+
+# ------------------------------------------------------------------ provenance
+def _version(dist: str):
+    """Installed version of a distribution, without importing it (None if absent)."""
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return None
 
 
 def toolchain() -> dict:
-    """Versions of everything that shapes the numbers."""
+    """Versions of everything that shapes the numbers (SymPy: None if not installed)."""
     import numba
 
     import semifoot_gen
@@ -33,16 +140,67 @@ def toolchain() -> dict:
         "kernel_api": MANIFEST.get("kernel_api"),
         "kernels_sympy": MANIFEST.get("sympy"),
         "kernels_derive_sha256": MANIFEST.get("derive_sha256"),
+        "python": platform.python_version(),
         "numpy": np.__version__,
         "numba": numba.__version__,
+        "scipy": _version("scipy"),
+        "sympy": _version("sympy"),
     }
 
 
-def params_record(params) -> dict:
-    """``{"model": class name, field: value, ...}`` of a parameter dataclass."""
+def params_record(params, swept=()) -> dict:
+    """``{"model": class name, field: value, ...}``; fields named in ``swept`` are None (see the grid)."""
     rec = {"model": type(params).__name__}
-    rec.update({f.name: getattr(params, f.name) for f in dataclasses.fields(params)})
+    rec.update({f.name: (None if f.name in swept else getattr(params, f.name)) for f in dataclasses.fields(params)})
     return rec
+
+
+def provenance(params=None, *, kind: str, grid=None, options=None, argv=None, **extra) -> dict:
+    """The record every output file carries.
+
+    ``grid``: {axis: values} of the swept axes; axes that are parameter fields
+    are recorded as None in ``params`` and listed in ``swept``.  ``options``:
+    the settings of the run (tolerances, --quick, ...), added to those of
+    :func:`recording`.  ``argv``: the command line (default: that of
+    :func:`recording`, else ``sys.argv``).
+    """
+    grid = dict(grid or {})
+    run_command, run_options = _RUN.get() or (list(sys.argv), {})
+    rec = {"kind": kind, "grid": grid, "options": {**run_options, **(options or {})},
+           "command": list(run_command if argv is None else argv), "toolchain": toolchain()}
+    if params is not None:
+        names = {f.name for f in dataclasses.fields(params)}
+        swept = [k for k in grid if k in names]
+        rec.update(params=params_record(params, swept), swept=swept, model=type(params).__name__)
+    rec.update(extra)
+    return rec
+
+
+@contextlib.contextmanager
+def recording(command, options=None):
+    """Within the block, files written here record ``command`` (a list) and ``options`` unless given their own.
+
+    The CLI wraps each subcommand in it, so every file a command writes,
+    through any module, names the command line and its options (--quick, ...).
+    """
+    token = _RUN.set((list(command), dict(options or {})))
+    try:
+        yield
+    finally:
+        _RUN.reset(token)
+
+
+def complete(meta: dict) -> dict:
+    """``meta`` with the toolchain, the command line and the options filled in where the caller left them out."""
+    out = dict(meta)
+    command, options = _RUN.get() or (list(sys.argv), None)
+    out.setdefault("toolchain", toolchain())
+    out.setdefault("command", command)
+    if options is not None:
+        out.setdefault("options", options)
+    if isinstance(out.get("params"), dict):
+        out.setdefault("model", out["params"].get("model"))
+    return out
 
 
 def jsonable(x):
@@ -62,6 +220,8 @@ def jsonable(x):
         return f if math.isfinite(f) else str(f)
     if isinstance(x, (np.complexfloating, complex)):
         return {"re": jsonable(x.real), "im": jsonable(x.imag)}
+    if isinstance(x, Path):
+        return str(x)
     return x
 
 
@@ -69,16 +229,16 @@ def dumps(obj) -> str:
     return json.dumps(jsonable(obj), indent=2, sort_keys=True, ensure_ascii=False) + "\n"
 
 
+# ------------------------------------------------------------------ writers
 def save_npz(path, arrays: dict, meta: dict) -> Path:
-    """Write ``arrays`` plus ``meta`` (as a JSON string array ``provenance``), deterministically.
+    """Write ``arrays`` plus ``meta`` (as a JSON string array ``provenance``), deterministically and atomically.
 
-    Read back with ``np.load(path)``; ``json.loads(str(f["provenance"]))`` gives the record.
+    Read back with ``np.load(path)``; :func:`load_provenance` gives the record.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     members = dict(arrays)
-    members["provenance"] = np.array(dumps(meta))
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
+    members["provenance"] = np.array(dumps(complete(meta)))
+    with atomic_write(path, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as zf:
         for name in sorted(members):
             buf = io.BytesIO()
             np.lib.format.write_array(buf, np.asanyarray(members[name]), allow_pickle=False)
@@ -89,30 +249,65 @@ def save_npz(path, arrays: dict, meta: dict) -> Path:
     return path
 
 
-def load_provenance(path) -> dict:
-    with np.load(path, allow_pickle=False) as f:
-        return json.loads(str(f["provenance"]))
-
-
 def save_csv(path, columns: dict, meta: dict) -> Path:
-    """Columns of equal length; ``# key: json`` header lines carry ``meta``."""
+    """Columns of equal length; ``# key: json`` header lines carry ``meta``; written atomically, row by row."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     names = list(columns)
     cols = [np.asarray(columns[n]).reshape(-1) for n in names]
-    lines = [f"# {k}: {json.dumps(jsonable(v), sort_keys=True)}" for k, v in sorted(meta.items())]
-    lines.append(",".join(names))
-    for row in zip(*cols):
-        lines.append(",".join(repr(float(v)) for v in row))
-    path.write_text("\n".join(lines) + "\n")
+    if len({c.size for c in cols}) > 1:
+        raise InputError(f"save_csv: columns {names} have different lengths {[c.size for c in cols]}")
+    with atomic_write(path) as f:
+        for k, v in sorted(complete(meta).items()):
+            f.write(f"# {k}: {json.dumps(jsonable(v), sort_keys=True)}\n")
+        f.write(",".join(names) + "\n")
+        for row in zip(*cols):
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
     return path
 
 
+def save_json(path, data, meta: dict) -> Path:
+    """``{"data": data, "provenance": meta}`` as sorted, indented JSON, atomically."""
+    return save_text(path, dumps({"data": data, "provenance": complete(meta)}))
+
+
+def save_text(path, text: str) -> Path:
+    """A text file (Markdown, ...) written atomically; the caller puts any provenance in the text."""
+    path = Path(path)
+    with atomic_write(path) as f:
+        f.write(text)
+    return path
+
+
+# ------------------------------------------------------------------ loaders
+def load_provenance(path) -> dict:
+    """The provenance record of a file written here (.npz, .csv or .json)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        return load_csv_meta(path)
+    if suffix == ".json":
+        return load_json(path)[1]
+    with np.load(path, allow_pickle=False) as f:
+        if "provenance" not in f.files:
+            raise InputError(f"{path} has no provenance member (not written by semifoot_gen.outputs)")
+        return json.loads(str(f["provenance"]))
+
+
 def load_csv_meta(path) -> dict:
+    """The ``# key: json`` header of a CSV written by :func:`save_csv`."""
     meta = {}
-    for line in Path(path).read_text().splitlines():
-        if not line.startswith("# "):
-            break
-        key, _, val = line[2:].partition(": ")
-        meta[key] = json.loads(val)
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if not line.startswith("# "):
+                break
+            key, _, val = line[2:].rstrip("\n").partition(": ")
+            meta[key] = json.loads(val)
     return meta
+
+
+def load_json(path) -> tuple:
+    """``(data, provenance)`` of a file written by :func:`save_json`."""
+    doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    if not (isinstance(doc, dict) and "provenance" in doc):
+        raise InputError(f"{path} has no provenance record (not written by semifoot_gen.outputs.save_json)")
+    return doc.get("data"), doc["provenance"]

@@ -10,6 +10,76 @@ import numpy as np
 from semifoot_gen.errors import ParameterError
 
 
+def checked_new(cls, *args, **kwargs):
+    """``__new__`` of the parameter dataclasses: unknown or doubled names raise ParameterError.
+
+    The dataclass ``__init__`` would raise a bare TypeError; this runs first
+    and names the unknown fields and the known ones.  Works for
+    ``dataclasses.replace`` and pickling (which call ``cls(**kw)`` / ``cls.__new__(cls)``).
+    """
+    known = [f.name for f in dataclasses.fields(cls) if f.init]
+    problems = []
+    if len(args) > len(known):
+        problems.append(f"{len(args)} positional values given, at most {len(known)} ({', '.join(known)})")
+    unknown = [k for k in kwargs if k not in known]
+    if unknown:
+        problems.append(f"unknown field{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} (known: {', '.join(known)})")
+    twice = [k for k in known[: len(args)] if k in kwargs]
+    if twice:
+        problems.append(f"{', '.join(twice)} given both by position and by name")
+    if problems:
+        raise ParameterError(f"invalid {cls.__name__}: " + "; ".join(problems))
+    return object.__new__(cls)
+
+
+def validate(params, physical_problems) -> None:
+    """Coerce every field of a frozen parameter dataclass to float, then check it.
+
+    Collects every problem into one ParameterError: fields that are not real
+    numbers (bools, strings, arrays, complex) or not finite, and the physical
+    ranges.  ``physical_problems`` is either a tuple of rules
+    ``(fields, ok(p) -> bool, message template)``, each checked when all its
+    fields are finite numbers (so ``l2=-1, m2=nan`` reports both), or a
+    callable ``f(params) -> list[str]`` called only when every field is valid.
+    """
+    problems, bad = [], set()
+    for f in dataclasses.fields(params):
+        v = getattr(params, f.name)
+        fv = _as_float(v)
+        if fv is None:
+            problems.append(f"{f.name}={v!r} is not a number")
+        elif not math.isfinite(fv):
+            problems.append(f"{f.name}={v!r} is not finite")
+        else:
+            object.__setattr__(params, f.name, fv)
+            continue
+        bad.add(f.name)
+    if callable(physical_problems):
+        if not problems:
+            problems = physical_problems(params)
+    else:
+        problems += rule_problems(params, physical_problems, bad)
+    if problems:
+        raise ParameterError(f"invalid {type(params).__name__}: " + "; ".join(problems))
+
+
+def _as_float(v):
+    """``float(v)`` for a real number (int, float, numpy real scalar); None otherwise."""
+    if isinstance(v, (bool, np.bool_, str, bytes)) or np.ndim(v) != 0:
+        return None
+    try:
+        return float(v) if not isinstance(v, (complex, np.complexfloating)) else None
+    except (TypeError, ValueError):
+        return None
+
+
+def rule_problems(params, rules, bad=frozenset()) -> list[str]:
+    """Messages of the rules whose fields are all valid and whose check fails."""
+    values = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    return [msg.format(**values) for fields, ok, msg in rules if bad.isdisjoint(fields) and not ok(params)]
+
+
+
 @dataclasses.dataclass(frozen=True)
 class CompassParams:
     """Compass-like biped with semicircular feet (Fig. 1), defaults from Table I.
@@ -27,8 +97,10 @@ class CompassParams:
 
     b = l - a is the leg mass position from the hip (Table I: a = b = 0.5 m).
     Construction raises one :class:`ParameterError` (a ``ValueError``) that
-    lists every problem.
+    lists every problem, unknown field names included.
     """
+
+    __new__ = checked_new  # unknown names -> ParameterError (not a bare TypeError)
 
     m_H: float = 10.0
     m: float = 5.0
@@ -40,7 +112,7 @@ class CompassParams:
     I: float = 0.0
 
     def __post_init__(self):
-        validate(self, _compass_problems)
+        validate(self, COMPASS_RULES)
 
     @property
     def b(self) -> float:
@@ -64,48 +136,13 @@ class CompassParams:
         return dataclasses.asdict(self)
 
 
-def validate(params, physical_problems) -> None:
-    """Coerce every field of a frozen parameter dataclass to float, then check it.
-
-    Collects every problem (not numeric, not finite, then the model's physical
-    ranges from ``physical_problems(params)``) into one ParameterError.
-    """
-    problems = []
-    for f in dataclasses.fields(params):
-        v = getattr(params, f.name)
-        try:
-            if isinstance(v, bool):
-                raise TypeError
-            fv = float(v)
-        except (TypeError, ValueError):
-            problems.append(f"{f.name}={v!r} is not a number")
-            continue
-        if not math.isfinite(fv):
-            problems.append(f"{f.name}={v!r} is not finite")
-            continue
-        object.__setattr__(params, f.name, fv)
-    if not problems:
-        problems = physical_problems(params)
-    if problems:
-        raise ParameterError(f"invalid {type(params).__name__}: " + "; ".join(problems))
-
-
-def _compass_problems(p: CompassParams) -> list[str]:
-    problems = []
-    if p.m_H <= 0:
-        problems.append(f"m_H={p.m_H} must be > 0 kg")
-    if p.m < 0:
-        problems.append(f"m={p.m} must be >= 0 kg")
-    if p.l <= 0:
-        problems.append(f"l={p.l} must be > 0 m")
-    if not 0 < p.a < p.l:
-        problems.append(f"a={p.a} must lie in (0, l={p.l}) m")
-    if not 0 <= p.R <= p.l:
-        problems.append(f"R={p.R} must lie in [0, l={p.l}] m")
-    if p.g <= 0:
-        problems.append(f"g={p.g} must be > 0 m/s^2")
-    if not -math.pi / 4 < p.gamma < math.pi / 4:
-        problems.append(f"gamma={p.gamma} must lie in (-pi/4, pi/4) rad")
-    if p.I < 0:
-        problems.append(f"I={p.I} must be >= 0 kg m^2")
-    return problems
+COMPASS_RULES = (
+    (("m_H",), lambda p: p.m_H > 0, "m_H={m_H} must be > 0 kg"),
+    (("m",), lambda p: p.m >= 0, "m={m} must be >= 0 kg"),
+    (("l",), lambda p: p.l > 0, "l={l} must be > 0 m"),
+    (("a", "l"), lambda p: 0 < p.a < p.l, "a={a} must lie in (0, l={l}) m"),
+    (("R", "l"), lambda p: 0 <= p.R <= p.l, "R={R} must lie in [0, l={l}] m"),
+    (("g",), lambda p: p.g > 0, "g={g} must be > 0 m/s^2"),
+    (("gamma",), lambda p: -math.pi / 4 < p.gamma < math.pi / 4, "gamma={gamma} must lie in (-pi/4, pi/4) rad"),
+    (("I",), lambda p: p.I >= 0, "I={I} must be >= 0 kg m^2"),
+)
