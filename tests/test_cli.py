@@ -37,18 +37,23 @@ def test_sweep_npz_3x3_records_parameters(tmp_path, capsys):
 
 
 def test_sweep_csv_and_determinism(tmp_path, capsys):
-    f1, f2 = tmp_path / "a.csv", tmp_path / "b.csv"
-    for f in (f1, f2):
+    """The same command line gives the same bytes (the command line is part of the provenance)."""
+    f, copy = tmp_path / "a.csv", tmp_path / "first.csv"
+    for i in range(2):
         assert run(capsys, "sweep", "-q", "--R", "0,0.5,1", "--alpha", "0:0.6:3", "-o", str(f))[0] == 0
-    assert f1.read_bytes() == f2.read_bytes()
-    meta = outputs.load_csv_meta(f1)
+        if i == 0:
+            f.rename(copy)
+    assert f.read_bytes() == copy.read_bytes()
+    meta = outputs.load_csv_meta(f)
     assert meta["params"]["m"] == 5.0 and "toolchain" in meta
-    rows = [l for l in f1.read_text().splitlines() if not l.startswith("#")]
+    rows = [l for l in f.read_text().splitlines() if not l.startswith("#")]
     assert rows[0] == "R,alpha,sigma1,sigma2" and len(rows) == 1 + 9
-    n1, n2 = tmp_path / "a.npz", tmp_path / "b.npz"
-    for f in (n1, n2):
-        run(capsys, "sweep", "-q", "--R", "0:1:3", "--alpha", "0:0.6:3", "-o", str(f))
-    assert n1.read_bytes() == n2.read_bytes()
+    n, ncopy = tmp_path / "a.npz", tmp_path / "first.npz"
+    for i in range(2):
+        run(capsys, "sweep", "-q", "--R", "0:1:3", "--alpha", "0:0.6:3", "-o", str(n))
+        if i == 0:
+            n.rename(ncopy)
+    assert n.read_bytes() == ncopy.read_bytes()
 
 
 def test_sweep_toml_params(tmp_path, capsys):
@@ -142,6 +147,7 @@ def test_paper_quick(tmp_path, capsys):
         assert c["verdict"] in ("holds", "qualified", "fails", "unavailable")
     meta = outputs.load_provenance(o / "data/fig6_singular_values.npz")
     assert meta["params"] == outputs.params_record(CompassParams())
+    assert meta["options"]["quick"] is True and "--quick" in meta["command"]  # recorded by every writer
 
 
 def test_gait_map_tiny(tmp_path, capsys):
@@ -153,3 +159,116 @@ def test_gait_map_tiny(tmp_path, capsys):
     assert outputs.load_provenance(f)["grid"]["phi"] == [0.015]
     rc, _, err = run(capsys, "gait-map", "--R", "0:1.5:2", "-o", str(f))
     assert rc == 2 and "R=1.5" in err
+
+
+# ------------------------------------------------------------------ fuzz (issue 11): no traceback, exit 0/1/2
+import contextlib  # noqa: E402
+import dataclasses  # noqa: E402
+import io  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+from semifoot_gen.kneed_params import KneedParams  # noqa: E402
+
+FIELDS = sorted({f.name for f in dataclasses.fields(CompassParams)} | {f.name for f in dataclasses.fields(KneedParams)})
+OPTIONS = ["--R", "--alpha", "--phi", "-p", "--params", "--model", "-o", "--out", "-q", "--quick", "--controller",
+           "--check", "--debug", "--help", "--", "-", "--set"]
+NUMBER = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.integers(-10**20, 10**20).map(str),
+                   st.sampled_from(["", "x", "1e400", "-0", "nan", "0x10", "1_0", " 0.3 ", "True"]))
+TINY_RANGE = st.one_of(
+    st.builds(lambda a, b, n: f"{a}:{b}:{n}", st.floats(0, 0.6), st.floats(0, 0.6), st.integers(1, 3)),
+    st.lists(st.floats(0, 0.6).map(repr), min_size=1, max_size=3).map(",".join),
+)
+BAD_RANGE = st.one_of(st.text(max_size=8), st.sampled_from(
+    ["", ":", "0:1", "0:1:0", "0:1:-3", "0:1:2.5", "0:1:1e20", "0:1:10000000000000", "a,b", ",", "1,,2", "nan:1:2", "0:inf:2",
+     "-1:0.5:2", "0:5:2", "0:1:2:3"]))
+TEXT = st.text(alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=10)
+TOKEN = st.one_of(st.sampled_from(OPTIONS), TEXT, NUMBER)
+
+
+@pytest.fixture(scope="module")
+def fuzz_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fuzz")
+    (d / "good.toml").write_text("m_H = 9.0\n[params]\nm = 4.0\n")
+    (d / "bad.toml").write_text("[params]\nm_H = 'x'\n[params.t]\na = 1\n")
+    (d / "broken.toml").write_text("m_H = [\n")
+    (d / "binary.toml").write_bytes(b"\xff\xfe\x00")
+    (d / "a_file").write_text("not a folder")
+    (d / "a_folder").mkdir()
+    return d
+
+
+def _path(d):
+    return st.sampled_from(["s.npz", "s.csv", "s.txt", "s", "a_folder", "a_file/x.npz", "new/sub/s.npz", "good.toml",
+                            "bad.toml", "broken.toml", "binary.toml", "missing.toml", ""]).map(lambda n: str(d / n) if n else "")
+
+
+def _pairs(d, sub):
+    """(option, value) pairs of the real options of ``sub``, valid and invalid values alike."""
+    common = [st.tuples(st.just("-p"), st.builds(lambda n, v: f"{n}={v}", st.sampled_from(FIELDS + ["foo", ""]), NUMBER)),
+              st.tuples(st.just("--params"), _path(d)), st.tuples(st.just("--model"), st.sampled_from(["compass", "kneed", "x"]))]
+    if sub == "sweep":
+        return common + [st.tuples(st.just("--R"), TINY_RANGE | BAD_RANGE), st.tuples(st.just("--alpha"), TINY_RANGE | BAD_RANGE),
+                         st.tuples(st.just("-o"), _path(d)), st.just(("-q",))]
+    if sub == "gait":
+        return common + [st.tuples(st.just("--phi"), NUMBER), st.tuples(st.just("-o"), _path(d)),
+                         st.tuples(st.just("--controller"), st.sampled_from(["uvpdw", "passive", "pd"]))]
+    if sub == "gait-map":
+        return common + [st.tuples(st.just("--R"), TINY_RANGE | BAD_RANGE), st.tuples(st.just("--phi"), TINY_RANGE | BAD_RANGE),
+                         st.tuples(st.just("-o"), _path(d)), st.just(("-q",))]
+    return [st.tuples(st.just("--out"), _path(d)), st.just(("--quick",)), st.just(("-q",))]
+
+
+@st.composite
+def argv_lists(draw, d):
+    """A random command line; slow commands always carry a problem that validation catches at once."""
+    sub = draw(st.sampled_from(["sweep", "sweep", "gait", "gait-map", "figures", "claims", "paper", "derive", "--help"]))
+    if sub == "--help":
+        return [draw(st.sampled_from(["sweep", "gait", "gait-map", "paper", "derive", "--debug"])), "--help"]
+    if sub == "derive":  # a real derive takes 20 s: only inputs that fail validation
+        return ["derive", *draw(st.sampled_from([["--out", str(d / "a_file")], ["--bogus"], ["--out"], ["--check", "x"]]))]
+    items = draw(st.lists(st.one_of(*_pairs(d, sub)), max_size=5))
+    if sub != "sweep":  # gait / maps / figures take seconds: add a problem no later option can undo
+        if sub in ("figures", "claims", "paper"):
+            items = [("--out", str(d / "a_file"))]
+        else:
+            items.append(("-p", draw(st.sampled_from(["foo=1", "m_H=abc", "=3", "R", "l3=[]"]))))
+        items = draw(st.permutations(items))
+    elif draw(st.integers(0, 3)):  # mostly a good output file, so that the other inputs are what is tested
+        items.append(("-o", str(d / draw(st.sampled_from(["s.npz", "s.csv"])))))
+    argv = [sub] + [t for item in items for t in item]
+    if sub == "sweep":
+        for _ in range(draw(st.integers(0, 2))):
+            argv.insert(draw(st.integers(0, len(argv))), draw(TOKEN))
+    return argv
+
+
+def _check_outcome(code, err, argv):
+    assert code in (0, 1, 2), (argv, code, err)
+    assert "Traceback" not in err and "internal error" not in err, (argv, err)
+    if code == 2:
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("semifoot"), (argv, err)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(data=st.data())
+def test_fuzz_cli_in_process(fuzz_dir, data):
+    argv = data.draw(argv_lists(fuzz_dir))
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(argv)
+        except SystemExit as e:  # argparse: --help (0) and its own errors (2)
+            code = e.code
+    _check_outcome(code, err.getvalue(), argv)
+
+
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_fuzz_cli_subprocess(fuzz_dir, data):
+    argv = data.draw(argv_lists(fuzz_dir))
+    r = subprocess.run([sys.executable, "-m", "semifoot_gen.cli", *argv], capture_output=True, text=True, timeout=120)
+    _check_outcome(r.returncode, r.stderr, argv)

@@ -99,20 +99,20 @@ def _sweep_inputs(args):
     from semifoot_gen import _checks
 
     problems = A.output_file_problems(args.out, (".npz", ".csv"))
-    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",))
-    R = None
-    if args.R is not None:
-        R = _gather(problems, parse_range, args.R, "R")
-    elif params is not None:
-        R = np.linspace(0.0, getattr(params, R_BOUND.get(type(params).__name__, "l")), 101)
+    R = _gather(problems, parse_range, args.R, "R") if args.R is not None else None
     alpha = _gather(problems, parse_range, args.alpha, "alpha")
-    if params is not None and R is not None:
-        problems += A.range_problems(params, "R", R, "--R")
+    notes = []
+    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",),
+                     swept={"R": R} if R is not None else None, notes=notes)
+    if R is None and args.R is None and params is not None:
+        R = np.linspace(0.0, getattr(params, R_BOUND.get(type(params).__name__, "l")), 101)
     if alpha is not None:
         _gather(problems, _checks.angles, alpha, "--alpha", 0.0, np.pi / 2)
     if R is not None and alpha is not None:
         problems += A.grid_memory_problems(R.size * alpha.size, SWEEP_BYTES_PER_POINT, "the --R x --alpha grid")
     A.fail_if(problems)
+    for text in notes:
+        A.note(text)
     return params, R, alpha
 
 
@@ -202,11 +202,11 @@ def _gait_map_inputs(args):
     from semifoot_gen.controllers import UVPDW
 
     problems = A.output_file_problems(args.out, (".npz",))
-    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",))
     R = _gather(problems, parse_range, args.R, "R")
     phi = _gather(problems, parse_range, args.phi, "phi")
-    if params is not None and R is not None:
-        problems += A.range_problems(params, "R", R, "--R")
+    notes = []
+    params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",),
+                     swept={"R": R} if R is not None else None, notes=notes)
     if phi is not None:
         for ph in dict.fromkeys((float(phi.min()), float(phi.max()))):
             _gather(problems, lambda v: UVPDW(phi=v), ph)
@@ -215,6 +215,8 @@ def _gait_map_inputs(args):
     if R is not None and phi is not None:
         problems += A.grid_memory_problems(R.size * phi.size, MAP_BYTES_PER_POINT, "the --R x --phi map")
     A.fail_if([f"--phi: {p}" if p.startswith("invalid UVPDW") else p for p in problems])
+    for text in notes:
+        A.note(text)
     return params, R, phi
 
 
@@ -272,8 +274,7 @@ def _one_line(exc: BaseException) -> str:
         text = f"{exc.filename}: {exc.strerror or exc}"
     else:
         text = str(exc)
-    text = " ".join(text.split())
-    return text or type(exc).__name__
+    return A.one_line(text) or type(exc).__name__
 
 
 USER_ERRORS = (CLIError, ParameterError, InputError, KernelManifestError, OSError)

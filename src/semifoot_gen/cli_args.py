@@ -59,11 +59,17 @@ def fail_if(problems) -> None:
         raise CLIError("; ".join(problems))
 
 
+def one_line(text: str) -> str:
+    """``text`` on one printable line: whitespace runs collapsed, control characters escaped (\\x0d, ...)."""
+    text = " ".join(str(text).split())
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (argparse's own prints the usage too)."""
 
     def error(self, message):
-        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {one_line(message)} (see `{self.prog} --help`)\n")
 
 
 # ------------------------------------------------------------------ parameters
@@ -124,12 +130,24 @@ def flag_values(sets) -> tuple[dict, list[str]]:
     return values, problems
 
 
-def build_params(model: str, toml_path=None, sets=(), fixed=()):
+def _class_problems(cls, values: dict) -> list[str]:
+    try:
+        cls(**values)
+    except ParameterError as exc:
+        return exc.problems
+    return []
+
+
+def build_params(model: str, toml_path=None, sets=(), fixed=(), swept=None, notes=None):
     """Parameter dataclass of ``model`` from a TOML file and NAME=VALUE overrides (flags win).
 
     ``fixed`` names parameters the subcommand sweeps itself (e.g. R in a
-    sweep): a value given for them is dropped with a note on stderr.  Every
-    problem (file, flags, unknown names, physical ranges) is reported at once.
+    sweep): a value given for them is dropped with a note (appended to
+    ``notes`` for the caller to print once all inputs are checked; printed
+    on stderr if ``notes`` is None).
+    ``swept`` = {name: values}: the extreme values are checked against the
+    other parameters (e.g. R <= l).  Every problem (file, flags, unknown
+    names, physical ranges, swept values) is reported at once.
     """
     classes = param_classes()
     if model not in classes:
@@ -147,15 +165,16 @@ def build_params(model: str, toml_path=None, sets=(), fixed=()):
         problems.append(f"unknown parameter {', '.join(unknown)} for the {model} model (known: {', '.join(known)})")
     dropped = [name for name in fixed if name in values]
     good = {k: v for k, v in values.items() if k in known and k not in fixed}
-    try:
-        params = cls(**good)
-    except ParameterError as exc:
-        problems.append(str(exc))
-        params = None
-    fail_if(problems)
+    own = _class_problems(cls, good)
+    problems += [f"invalid {cls.__name__}: {p}" for p in own]
+    for name, arr in (swept or {}).items():
+        for v in dict.fromkeys((float(np.min(arr)), float(np.max(arr)))):
+            problems += [f"--{name}: {p}" for p in _class_problems(cls, {**good, name: v}) if p not in own]
+    fail_if(list(dict.fromkeys(problems)))
     for name in dropped:
-        note(f"parameter {name}={values[name]} ignored ({name} is swept; give --{name} RANGE)")
-    return params
+        text = f"parameter {name}={values[name]} ignored ({name} is swept; give --{name} RANGE)"
+        note(text) if notes is None else notes.append(text)
+    return cls(**good)
 
 
 # ------------------------------------------------------------------ ranges
@@ -188,17 +207,6 @@ def parse_range(text: str, name: str, bytes_per_point: float = 8.0) -> np.ndarra
     if not np.all(np.isfinite(arr)):
         raise CLIError(f"--{name} {text!r}: values must be finite")
     return arr
-
-
-def range_problems(params, name: str, values: np.ndarray, option: str) -> list[str]:
-    """Problems of swept parameter values: the extremes are checked by the parameter class itself."""
-    out = []
-    for v in dict.fromkeys((float(values.min()), float(values.max()))):
-        try:
-            params.replace(**{name: v})
-        except ParameterError as exc:
-            out.append(f"{option}: " + str(exc).split(": ", 1)[-1])
-    return out
 
 
 def grid_memory_problems(n_points: int, bytes_per_point: float, what: str) -> list[str]:

@@ -2,7 +2,11 @@
 
 
 class ParameterError(ValueError):
-    """Unphysical or malformed parameters; the message lists every problem."""
+    """Unphysical or malformed parameters; the message lists every problem, ``.problems`` holds them one by one."""
+
+    def __init__(self, message, problems=None):
+        super().__init__(message)
+        self.problems = list(problems) if problems is not None else [str(message)]
 
 
 class InputError(ValueError):

@@ -28,7 +28,7 @@ def checked_new(cls, *args, **kwargs):
     if twice:
         problems.append(f"{', '.join(twice)} given both by position and by name")
     if problems:
-        raise ParameterError(f"invalid {cls.__name__}: " + "; ".join(problems))
+        raise ParameterError(f"invalid {cls.__name__}: " + "; ".join(problems), problems)
     return object.__new__(cls)
 
 
@@ -60,7 +60,7 @@ def validate(params, physical_problems) -> None:
     else:
         problems += rule_problems(params, physical_problems, bad)
     if problems:
-        raise ParameterError(f"invalid {type(params).__name__}: " + "; ".join(problems))
+        raise ParameterError(f"invalid {type(params).__name__}: " + "; ".join(problems), problems)
 
 
 def _as_float(v):
