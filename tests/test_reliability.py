@@ -66,28 +66,55 @@ def _read_seed(path, kind):
     return int(float(rows[-1].split(",")[1]))
 
 
+def _stamp(path):
+    st = path.stat()
+    return st.st_ino, st.st_size, st.st_mtime_ns
+
+
+def _wait_for_write(path, old_stamp, timeout=20.0):
+    """Return as soon as a write to ``path`` is under way: a temporary file beside it, or ``path`` itself changed."""
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if any(p.name != path.name for p in path.parent.iterdir()):
+            return
+        try:
+            if _stamp(path) != old_stamp:
+                return
+        except FileNotFoundError:
+            return
+    pytest.fail("the writer never started writing")
+
+
 @pytest.mark.parametrize("kind", ["npz", "csv"])
 def test_sigkill_during_a_write_leaves_the_old_complete_file(tmp_path, kind):
     path = tmp_path / f"t.{kind}"
     assert _writer(path, kind, 1, 1, 200_000).wait() == 0
-    for delay in (0.05, 0.3):
+    for delay in (None, 0.3):
         w = _writer(path, kind, 2, 1000, 200_000)
+        old = _stamp(path)
         assert w.stdout.readline().strip() == "ready"
-        time.sleep(delay)  # inside one of the writes (each takes most of the loop)
+        if delay is None:
+            _wait_for_write(path, old)  # kill in the middle of the first write
+        else:
+            time.sleep(delay)  # or anywhere in the loop of writes
         w.send_signal(signal.SIGKILL)
         w.wait()
         assert _read_seed(path, kind) in (1, 2)  # old or new, always complete
     assert not [p for p in tmp_path.iterdir() if p.name != path.name and not p.name.startswith(f".{path.name}.")]
 
 
-def test_two_concurrent_writers_leave_one_complete_file(tmp_path):
+def test_two_concurrent_writers_leave_one_complete_file_and_readers_never_see_a_part(tmp_path):
     path = tmp_path / "c.npz"
+    assert _writer(path, "npz", 5, 1, 200_000).wait() == 0
     ws = [_writer(path, "npz", seed, 15, 200_000) for seed in (3, 4)]
+    seen = set()
+    while any(w.poll() is None for w in ws):
+        seen.add(_read_seed(path, "npz"))  # raises on a partial file
     for w in ws:
-        assert w.wait(timeout=120) == 0, w.stderr.read()
+        assert w.returncode == 0, w.stderr.read()
     with zipfile.ZipFile(path) as z:
         assert z.testzip() is None  # every CRC good
-    assert _read_seed(path, "npz") in (3, 4)
+    assert _read_seed(path, "npz") in (3, 4) and seen <= {3, 4, 5}
     assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]  # no temporary file left
 
 
@@ -386,3 +413,18 @@ def test_sweep_kneed_and_gait_map_file_loads_with_gaitmap_load(tmp_path, capsys)
     assert run(capsys, "gait-map", "-q", "--R", "0.3", "--phi", "0.015", "-o", str(f))[0] == 0
     m = GaitMap.load(f)
     assert m.exists.shape == (1, 1) and json.loads(json.dumps(outputs.load_provenance(f)["grid"]))["phi"] == [0.015]
+
+
+def test_sigint_during_a_sweep_exits_130_within_a_second_and_keeps_the_old_file(tmp_path):
+    path = tmp_path / "big.npz"
+    outputs.save_npz(path, {"a": np.zeros(1)}, {"kind": "old"})
+    old = path.read_bytes()
+    p = subprocess.Popen([PY, "-m", "semifoot_gen.cli", "sweep", "-q", "--R", "0:1:4000", "--alpha", "0:0.6:1000", "-o", str(path)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for_write(path, _stamp(path), timeout=120)  # the sweep is done, the 64 MB file is being written
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    assert time.monotonic() - t0 < 1.0 and p.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert path.read_bytes() == old and [q.name for q in tmp_path.iterdir()] == ["big.npz"]

@@ -175,11 +175,12 @@ def cmd_gait(args) -> int:
         outputs.save_npz(args.out, {k: (v.real if np.iscomplexobj(v) else v) for k, v in rec.items()}
                          | {"multipliers_imag": np.imag(rec["multipliers"])}, meta)
     mult = np.abs(np.asarray(gait.multipliers)) if gait.converged else np.array([np.nan])
+    max_mult = float(np.max(mult)) if np.all(np.isfinite(mult)) and mult.size else float("nan")
     print(
         f"gait ({repr(ctrl)}, R={params.R} m): converged={bool(gait.converged)} status={gait.status} "
         f"period={float(gait.period):.6g} s step={float(gait.step_length):.6g} m speed={float(gait.speed):.6g} m/s "
         f"alpha={float(gait.alpha):.6g} rad |dE_hs|={float(gait.energy_loss):.6g} J "
-        f"max|multiplier|={np.nanmax(mult):.6g} residual={float(gait.residual):.3g}"
+        f"max|multiplier|={max_mult:.6g} residual={float(gait.residual):.3g}"
         + (f"; wrote {args.out}" if args.out is not None else "")
     )
     return A.EXIT_OK if gait.converged else A.EXIT_FAILED
