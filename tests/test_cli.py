@@ -183,7 +183,7 @@ TINY_RANGE = st.one_of(
 )
 BAD_RANGE = st.one_of(st.text(max_size=8), st.sampled_from(
     ["", ":", "0:1", "0:1:0", "0:1:-3", "0:1:2.5", "0:1:1e20", "0:1:10000000000000", "a,b", ",", "1,,2", "nan:1:2", "0:inf:2",
-     "-1:0.5:2", "0:5:2", "0:1:2:3"]))
+     "-1:0.5:2", "0:5:2", "0:1:2:3", "1e308:-1e308:3", "-1e308,1e308", "1e-320:2e-320:2"]))
 TEXT = st.text(alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=10)
 TOKEN = st.one_of(st.sampled_from(OPTIONS), TEXT, NUMBER)
 
@@ -247,7 +247,7 @@ def argv_lists(draw, d):
 
 def _check_outcome(code, err, argv):
     assert code in (0, 1, 2), (argv, code, err)
-    assert "Traceback" not in err and "internal error" not in err, (argv, err)
+    assert "Traceback" not in err and "internal error" not in err and "Warning:" not in err, (argv, err)
     if code == 2:
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("semifoot"), (argv, err)

@@ -197,7 +197,8 @@ def parse_range(text: str, name: str, bytes_per_point: float = 8.0) -> np.ndarra
                 _checks.check_grid_memory(num, bytes_per_point, f"--{name} {text!r}")
             except InputError as exc:
                 raise CLIError(str(exc)) from None
-            arr = np.linspace(lo, hi, num)
+            with np.errstate(all="ignore"):  # 1e308:-1e308:3 overflows: reported below as not finite
+                arr = np.linspace(lo, hi, num)
         else:
             arr = np.array([float(t) for t in text.split(",")])
     except ValueError:
