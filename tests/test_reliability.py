@@ -428,3 +428,14 @@ def test_sigint_during_a_sweep_exits_130_within_a_second_and_keeps_the_old_file(
     assert time.monotonic() - t0 < 1.0 and p.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert path.read_bytes() == old and [q.name for q in tmp_path.iterdir()] == ["big.npz"]
+
+
+@pytest.mark.parametrize("bad, kind", [([True, False], "booleans"), ([0.1, True], "booleans"), ("0.3", "strings"),
+                                       ([0.1, None], "objects"), ([[0.1], [0.1, 0.2]], "ragged")])
+def test_angles_and_states_refuse_what_numpy_would_silently_convert(bad, kind):
+    from semifoot_gen import impact_matrix
+
+    with pytest.raises(InputError, match=kind):
+        impact_matrix(CompassParams(), bad)
+    with pytest.raises(InputError, match=kind):
+        _checks.rows(bad, 2, "theta")

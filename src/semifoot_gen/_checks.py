@@ -9,12 +9,38 @@ import numpy as np
 from semifoot_gen.errors import InputError
 
 
+def _has_bool(x) -> bool:
+    if isinstance(x, (bool, np.bool_)):
+        return True
+    return isinstance(x, (list, tuple)) and any(_has_bool(v) for v in x)
+
+
+def real_array(x, name: str, shape_hint: str = "") -> np.ndarray:
+    """``x`` as a float64 array, refusing what numpy would silently convert: bools, strings, None, objects.
+
+    ``[True, False]`` or ``"0.3"`` are not angles or lengths; complex values
+    and ragged lists are refused too.  ``shape_hint`` is added to the message.
+    """
+    what = f"{name} must be real numbers{shape_hint}"
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} in a regular (not ragged) array; got {_short(x)}") from None
+    if raw.dtype.kind not in "iuf" or _has_bool(x):
+        kinds = {"c": "complex numbers", "U": "strings", "S": "bytes", "O": "Python objects"}
+        kind = "booleans" if raw.dtype.kind == "b" or _has_bool(x) else kinds.get(raw.dtype.kind, str(raw.dtype))
+        raise InputError(f"{what}; got {kind}: {_short(x)}")
+    return raw.astype(np.float64, copy=False)
+
+
+def _short(x) -> str:
+    text = repr(x)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def rows(x, n: int, name: str):
     """``x`` as a C-contiguous float64 array of shape (N, n); also whether it was 1-D."""
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numeric with shape ({n},) or (N, {n}); got {x!r}") from None
+    arr = real_array(x, name, f" with shape ({n},) or (N, {n})")
     single = arr.ndim == 1
     if arr.ndim not in (1, 2) or arr.shape[-1] != n:
         raise InputError(f"{name} must have shape ({n},) or (N, {n}); got shape {arr.shape}")
@@ -41,11 +67,8 @@ def option_problems(positive=(), nonnegative=()) -> list[str]:
 
 
 def angles(x, name: str, lo: float, hi: float, lo_open=False, hi_open=True):
-    """A finite float array of any shape with every entry in the given interval."""
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numeric; got {x!r}") from None
+    """A finite float array of any shape with every entry in the given interval (bools, strings refused)."""
+    arr = real_array(x, name)
     finite(arr, name)
     below = arr <= lo if lo_open else arr < lo
     above = arr >= hi if hi_open else arr > hi
