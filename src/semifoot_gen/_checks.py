@@ -21,7 +21,7 @@ def real_array(x, name: str, shape_hint: str = "") -> np.ndarray:
     ``[True, False]`` or ``"0.3"`` are not angles or lengths; complex values
     and ragged lists are refused too.  ``shape_hint`` is added to the message.
     """
-    what = f"{name} must be real numbers{shape_hint}"
+    what = f"{name} must be numeric (real numbers){shape_hint}"
     try:
         raw = np.asarray(x)
     except (TypeError, ValueError):
