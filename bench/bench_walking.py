@@ -94,7 +94,7 @@ def main():
         nmap = int(sys.argv[sys.argv.index("--map") + 1])
     print(machine())
     from semifoot_gen import UVPDW, CompassParams, find_gait, simulate
-    from semifoot_gen.gaitmap import gait_map
+    from semifoot_gen.analysis.gaitmap import gait_map
 
     p = CompassParams(R=R)
     ctrl = UVPDW(phi=PHI)

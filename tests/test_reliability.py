@@ -403,7 +403,7 @@ def test_ctrl_c_exits_130_and_leaves_no_partial_file(tmp_path, capsys, monkeypat
 
 
 def test_sweep_kneed_and_gait_map_file_loads_with_gaitmap_load(tmp_path, capsys):
-    from semifoot_gen.gaitmap import GaitMap
+    from semifoot_gen import GaitMap
 
     rc, _, err = run(capsys, "sweep", "-q", "--model", "kneed", "--alpha", "0:0.4:3", "-o", str(tmp_path / "k.npz"))
     assert rc == 0, err

@@ -34,7 +34,6 @@ from semifoot_gen.errors import InputError, KernelManifestError, OutputError, Pa
 PROG = A.PROG
 SWEEP_BYTES_PER_POINT = 64  # sigma1, sigma2, the CSV's R/alpha columns, the NPZ writer's copies [bytes]
 MAP_BYTES_PER_POINT = 4096  # a Gait per point while the map runs, then ~20 arrays [bytes]
-R_BOUND = {"CompassParams": "l", "KneedParams": "l3"}  # the field bounding the foot radius R
 
 
 def _gather(problems: list, fn, *args, **kw):
@@ -50,6 +49,16 @@ def _keyword_defaults(func) -> dict:
     """The keyword defaults of ``func`` (its tolerances and limits), as recorded in the files."""
     return {n: p.default for n, p in inspect.signature(func).parameters.items()
             if p.default is not inspect.Parameter.empty and isinstance(p.default, (int, float, str, bool, type(None)))}
+
+
+def _R_max(params) -> float:
+    """The largest foot radius the parameters' model allows [m] (the default sweep grid ends there)."""
+    from semifoot_gen.models.registry import model_of
+
+    model = model_of(params)
+    if model.R_max is None:
+        raise CLIError(f"the {model.name} model has no foot radius R to sweep")
+    return float(model.R_max(params))
 
 
 # ------------------------------------------------------------------ subcommands
@@ -105,7 +114,7 @@ def _sweep_inputs(args):
     params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",),
                      swept={"R": R} if R is not None else None, notes=notes)
     if R is None and args.R is None and params is not None:
-        R = np.linspace(0.0, getattr(params, R_BOUND.get(type(params).__name__, "l")), 101)
+        R = np.linspace(0.0, _R_max(params), 101)
     if alpha is not None:
         _gather(problems, _checks.angles, alpha, "--alpha", 0.0, np.pi / 2)
     if R is not None and alpha is not None:
@@ -165,7 +174,7 @@ def gait_record(gait) -> dict:
 
 def cmd_gait(args) -> int:
     from semifoot_gen import outputs
-    from semifoot_gen.gait import find_gait
+    from semifoot_gen.analysis.gait import find_gait
 
     params, ctrl = _gait_inputs(args)
     gait = find_gait(params, ctrl)
@@ -192,7 +201,7 @@ def gait_map_data(params, R, phi, progress=True) -> dict:
     ``seconds`` (wall time) is written as NaN so that the file is deterministic
     and still loads with ``GaitMap.load``.
     """
-    from semifoot_gen.gaitmap import gait_map
+    from semifoot_gen.analysis.gaitmap import gait_map
 
     arrays = gait_map(params, R, phi, progress=progress).as_arrays()
     arrays["seconds"] = np.nan
@@ -222,8 +231,9 @@ def _gait_map_inputs(args):
 
 
 def cmd_gait_map(args) -> int:
-    from semifoot_gen import gaitmap, outputs
-    from semifoot_gen.gait import find_gait
+    from semifoot_gen import outputs
+    from semifoot_gen.analysis import gaitmap
+    from semifoot_gen.analysis.gait import find_gait
 
     params, R, phi = _gait_map_inputs(args)
     data = gait_map_data(params, R, phi, progress=not args.quiet)

@@ -74,11 +74,10 @@ class Parser(argparse.ArgumentParser):
 
 # ------------------------------------------------------------------ parameters
 def param_classes() -> dict:
-    """Model name -> parameter dataclass."""
-    from semifoot_gen.kneed_params import KneedParams
-    from semifoot_gen.params import CompassParams
+    """Model name -> parameter dataclass, from the model registry."""
+    from semifoot_gen.models.registry import models
 
-    return {"compass": CompassParams, "kneed": KneedParams}
+    return {m.name: m.params_class for m in models()}
 
 
 def read_toml(path) -> dict:

@@ -107,7 +107,7 @@ def _trapezoid(y, x):
 def speed_split(params, phi, R_ref, R_values, progress=False):
     """Heel-strike vs stance share of the UVPDW speed gain from R_ref to each R.
 
-    The four gait families of :func:`semifoot_gen.speed.speed_decomposition`
+    The four gait families of :func:`semifoot_gen.analysis.speed.speed_decomposition`
     (stance dynamics with one foot radius, heel-strike map with another):
     v(R_ref, R_ref), v(R, R) (the real walker), v(R stance, R_ref impact)
     ("stance only") and v(R_ref stance, R impact) ("heel-strike only").  The

@@ -61,6 +61,7 @@ class HybridModel:
     guesses: Callable
     anchors: Callable
     options: tuple = ()
+    R_max: Callable | None = None  # params -> the largest foot radius R [m] (None: no R field)
     links: tuple = ()  # (point, point) name pairs drawn as the stick figure (figures/gait.py)
     check_state: Callable | None = None  # extra checks of a start state (raises InputError)
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)

@@ -185,6 +185,7 @@ MODEL = HybridModel(
     guesses=guesses,
     anchors=anchors,
     walk_problems=walk_problems,
+    R_max=lambda params: params.l,
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
     capabilities={
         "heel_strike": _heel_strike,

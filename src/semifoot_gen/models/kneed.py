@@ -278,6 +278,7 @@ MODEL = HybridModel(
     options=(ModelOption("scuff_tol", 1e-9, "depth [m] below the ground at which the swing sole scuffs", _scuff_tol),
              ModelOption("allow_scuff", False, "walk on through scuffs (recorded) instead of stopping", _allow)),
     check_state=_check_state,
+    R_max=lambda params: params.l3,
     links=(("stance_foot", "stance_knee"), ("stance_knee", "hip"), ("hip", "swing_knee"), ("swing_knee", "swing_foot")),
     capabilities={
         "heel_strike": ks.kneed_heel_strike,
