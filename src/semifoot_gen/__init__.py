@@ -26,6 +26,7 @@ _EXPORTS = {
     "semifoot_gen.walking": ["Impacts", "Trajectory", "contact_forces", "simulate"],
     "semifoot_gen.gait": ["ContactCheck", "Gait", "contact_check", "find_gait", "floquet_multipliers"],
     "semifoot_gen.gaitmap": ["GaitFamily", "GaitMap", "continuation", "gait_map"],
+    "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_WHERE)
