@@ -388,6 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         p.set_defaults(func=func)
+    from semifoot_gen import cli_atlas  # issue 10: `semifoot atlas`, `semifoot atlas-plot`
+
+    cli_atlas.register(sub)
     return ap
 
 

@@ -14,6 +14,7 @@ grid point (numba compiles or loads its cache once per worker process).
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import os
 import sys
@@ -67,8 +68,12 @@ def describe(client) -> str:
     """'N workers at ADDRESS; dashboard URL' (or why there is no dashboard)."""
     info = client.scheduler_info()
     n = len(info.get("workers", {}))
-    dash = "dashboard " + client.dashboard_link if "dashboard" in info.get("services", {}) else \
-        "no dashboard (it needs bokeh: pip install bokeh)"
+    if "dashboard" in info.get("services", {}):
+        dash = "dashboard " + client.dashboard_link
+        if importlib.util.find_spec("bokeh") is None:
+            dash += " (its plots need bokeh here: pip install bokeh)"
+    else:
+        dash = "no dashboard"
     return f"{n} worker{'s' if n != 1 else ''} at {info.get('address', '?')}; {dash}"
 
 

@@ -65,10 +65,6 @@ def atlas_plot(ds, x: str, y: str, sel: dict | None = None, out=None):
         cb = fig.colorbar(im, ax=ax)
         if title.startswith("gait"):
             cb.set_ticks([0, 1, 2], labels=["none", "unstable", "stable"])
-        elif title.startswith("max"):
-            inside = (np.nan_to_num(np.asarray(data, float), nan=np.inf) < 1.0).astype(float)
-            if min(inside.shape) >= 2 and 0 < inside.sum() < inside.size:
-                ax.contour(xs, ys, inside, levels=[0.5], colors="w")
         ax.set_title(title)
         ax.set_xlabel(f"{x} [{ds[x].attrs.get('units', '')}]")
         ax.set_ylabel(f"{y} [{ds[y].attrs.get('units', '')}]")

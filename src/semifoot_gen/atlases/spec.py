@@ -238,7 +238,7 @@ def _probe(spec: AtlasSpec) -> None:
                 if callable(check):
                     check(p)
             except ParameterError as exc:
-                raise ParameterError(f"axis {n}={v!r}: {' '.join(str(exc).split())}") from None
+                raise ParameterError(f"axis {n}={float(v)!r}: {' '.join(str(exc).split())}") from None
 
 
 def value_text(v: float) -> str:
