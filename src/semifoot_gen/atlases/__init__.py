@@ -46,8 +46,7 @@ def atlas(params, controller, axes: dict, store, *, chunk=None, client=None, sch
 
     spec = make_spec(params, controller, axes, chunk, find_kw)
     path = store_path(store)
-    engine.run(spec, path, client=client, scheduler=scheduler, workers=workers, progress=progress,
-               attrs=_attrs(spec))
+    engine.run(spec, path, client=client, scheduler=scheduler, workers=workers, progress=progress)
     return open_atlas(path)
 
 
@@ -58,9 +57,3 @@ def warm_cluster(client, params, controller) -> dict:
     first = dataclasses.fields(params)[0].name
     spec = make_spec(params, controller, {first: [getattr(params, first)]}, None, {})
     return engine.warm_workers(client, spec)
-
-
-def _attrs(spec) -> dict:
-    from semifoot_gen.atlases.meta import attributes
-
-    return attributes(spec)

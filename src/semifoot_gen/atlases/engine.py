@@ -24,6 +24,7 @@ from semifoot_gen import InputError, ParameterError
 
 import semifoot_gen.atlases.points as points
 import semifoot_gen.atlases.store as store
+from semifoot_gen.atlases.meta import attributes
 from semifoot_gen.atlases.spec import AtlasSpec
 
 
@@ -132,7 +133,7 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
             print(f"atlas: {describe(client)}", file=sys.stderr, flush=True)
         sizes = warm_workers(client, spec)
         if stored is None:
-            store.create(path, spec, sizes, attrs or {})
+            store.create(path, spec, sizes, attrs if attrs is not None else attributes(spec))
         group = store.open_group(path)
         with store.lock(path):
             todo = store.pending(group, spec)
