@@ -67,11 +67,11 @@ def write_cost(folder: Path) -> float:
     sizes = {"state": 4, "multiplier": 3}
     path = folder / "write.zarr"
     store.create(path, spec, sizes, {"axis_units": {}})
-    group = store.open_group(path)
-    arrays = _empty((1, 256), sizes)
     t = time.perf_counter()
+    arrays = store.open_arrays(store.open_group(path))
+    values = _empty((1, 256), sizes)
     for i in range(16):
-        store.write_chunk(group, spec, (i, 0), arrays)
+        store.write_chunk(arrays, spec, (i, 0), values)
     return (time.perf_counter() - t) / 16
 
 

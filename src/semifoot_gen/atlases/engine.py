@@ -54,8 +54,12 @@ def connect(client=None, scheduler=None, workers=None):
     n = default_workers() if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"workers={workers!r} must be an integer >= 1")
-    cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+    import dask
+
+    # the workers' statistical profiler samples every stack each 10 ms, taking the GIL from find_gait's Newton loop
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=":0",
+                               silence_logs=logging.ERROR)
     c = Client(cluster)
 
     def cleanup():
@@ -100,6 +104,7 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
     from tqdm import tqdm
 
     sizes = store.sizes_of(group)
+    arrays = store.open_arrays(group)
     futs = [client.submit(points.run_chunk, spec, idx, sizes, pure=False, key=f"atlas-chunk-{'-'.join(map(str, idx))}")
             for idx in todo]
     computed = 0
@@ -111,7 +116,7 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
                     res = fut.result()
                 except Exception as exc:  # noqa: BLE001  (not a point failure: the chunk code itself)
                     raise RuntimeError(f"atlas chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
-                store.write_chunk(group, spec, res["index"], res["arrays"])
+                store.write_chunk(arrays, spec, res["index"], res["arrays"])
                 computed += res["points"]
                 bar.update(res["points"])
     finally:

@@ -150,12 +150,17 @@ def pending(group, spec: AtlasSpec) -> list:
     return [idx for idx in spec.chunks() if done[idx] == 0]
 
 
-def write_chunk(group, spec: AtlasSpec, index: tuple, arrays: dict) -> None:
+def open_arrays(group) -> dict:
+    """The store's zarr arrays by name, opened once (their metadata is read once per run, not per chunk)."""
+    return {name: arr for name, arr in group.arrays()}
+
+
+def write_chunk(arrays: dict, spec: AtlasSpec, index: tuple, values: dict) -> None:
     """Every variable of one chunk, then its marker (last: the chunk is complete or not marked)."""
     region = spec.slices(index)
-    for name, values in arrays.items():
-        group[name][region] = values
-    marker = group[MARKER]
+    for name, data in values.items():
+        arrays[name][region] = data
+    marker = arrays[MARKER]
     marker[index] = int(marker[index]) + 1
 
 
