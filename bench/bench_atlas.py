@@ -1,7 +1,7 @@
 """Benchmark of gait atlases (issue 10): atlas on a local Dask cluster against the in-process gait_map.
 
 Same 2-D grid (R x phi, UVPDW, Table I), same find_gait options, measured in
-one run and interleaved (gait_map, atlas, gait_map, atlas; best of each):
+one run and interleaved (gait_map, atlas, three times; best of each):
 
 * gait_map in this process, rows on 2 threads (its default);
 * atlas on an embedded LocalCluster of 2 worker processes (1 thread each),
@@ -11,7 +11,7 @@ one run and interleaved (gait_map, atlas, gait_map, atlas; best of each):
 Also measured: the client's cost of writing one 256-point chunk into the
 store, which bounds how many workers one client can feed.
 
-    python bench/bench_atlas.py [--n N]    (N x N grid, default 40)
+    python bench/bench_atlas.py [--n N]    (N x N grid, default 30)
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from bench_common import machine, table
 
 OPTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10)  # gait_map's defaults
 GOAL = 0.90
+REPEAT = 3
 
 
 def grid(n):
@@ -75,23 +76,21 @@ def write_cost(folder: Path) -> float:
     return (time.perf_counter() - t) / 16
 
 
-def main(n=40):
-    from dask.distributed import Client, LocalCluster
-
+def main(n=30):
     from semifoot_gen import CompassParams, UVPDW, find_gait, warm_cluster
+    from semifoot_gen.atlases.engine import connect
 
     print(machine())
     R, phi = grid(n)
     find_gait(CompassParams(R=0.3), UVPDW(phi=0.02), **OPTS)  # compile / load the cache in this process
     t = time.perf_counter()
-    cluster = LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0", silence_logs=40)
-    client = Client(cluster)
+    client, close = connect(workers=2)  # atlas's own embedded cluster
     start = time.perf_counter() - t
     warm = warm_cluster(client, CompassParams(R=0.3), UVPDW(phi=0.02))["seconds"]
     folder = Path(tempfile.mkdtemp(prefix="bench_atlas_"))
     try:
         tm, ta = [], []
-        for k in range(2):
+        for k in range(REPEAT):
             s, m = run_gait_map(R, phi)
             tm.append(s)
             s, ds = run_atlas(client, R, phi, folder, k)
@@ -99,8 +98,7 @@ def main(n=40):
         same = bool(np.array_equal(ds.status.values, m.status) and np.array_equal(ds.speed.values, m.speed, equal_nan=True))
         wc = write_cost(folder)
     finally:
-        client.close()
-        cluster.close()
+        close()
         shutil.rmtree(folder, ignore_errors=True)
     pts = R.size * phi.size
     rm, ra = pts / min(tm), pts / min(ta)
@@ -109,7 +107,7 @@ def main(n=40):
         [f"atlas, LocalCluster 2 processes", f"{min(ta):.2f} s", f"{ra:.1f}", f"{ra / rm:.2f}"],
     ]
     print(f"\n{n} x {n} grid (R 0-0.95 m, phi 0.005-0.06 rad, UVPDW, Table I), {int(m.exists.sum())} gaits; "
-          f"best of 2 interleaved runs; identical results: {same}")
+          f"best of {REPEAT} interleaved runs; identical results: {same}")
     print(table(["method", "time", "points/s", "relative"], rows))
     print(f"\ncluster start-up {start:.1f} s, warm-up (numba cache load) {warm:.1f} s, not in the times above")
     print(f"client write of one 256-point chunk: {wc * 1e3:.1f} ms "
@@ -123,5 +121,5 @@ def main(n=40):
 
 
 if __name__ == "__main__":
-    n = int(sys.argv[sys.argv.index("--n") + 1]) if "--n" in sys.argv else 40
+    n = int(sys.argv[sys.argv.index("--n") + 1]) if "--n" in sys.argv else 30
     sys.exit(main(n))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 
 from semifoot_gen.atlases.plot import atlas_plot
-from semifoot_gen.atlases.spec import DEFAULT_CHUNK, FIND_DEFAULTS, make_spec
+from semifoot_gen.atlases.spec import FIND_DEFAULTS, make_spec
 from semifoot_gen.atlases.store import chunks_done, open_atlas, store_path
 
 __all__ = ["atlas", "atlas_plot", "open_atlas", "chunks_done", "ATLAS_FIND_DEFAULTS", "warm_cluster"]

@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import json
-import math
 import numbers
 
 import numpy as np
@@ -239,7 +238,3 @@ def _probe(spec: AtlasSpec) -> None:
                     check(p)
             except ParameterError as exc:
                 raise ParameterError(f"axis {n}={float(v)!r}: {' '.join(str(exc).split())}") from None
-
-
-def value_text(v: float) -> str:
-    return f"{v:.6g}" if math.isfinite(v) else str(v)
