@@ -84,4 +84,7 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         p.set_defaults(func=cmds[name])
+    from semifoot_gen import cli_atlas  # `semifoot atlas`, `semifoot atlas-plot`
+
+    cli_atlas.register(sub)
     return ap
