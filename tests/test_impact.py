@@ -265,7 +265,7 @@ def test_non_params_argument():
 
 
 def test_sv_sweep_checks_R_against_the_model():
-    from semifoot_gen import KneedParams, ParameterError
+    from semifoot_gen import InputError, KneedParams
 
-    with pytest.raises(ParameterError, match="R=0.6 must lie in"):
+    with pytest.raises(InputError, match=r"R=0.6 at index \(1,\) is outside \[0.0, 0.5\]"):
         sv_sweep(KneedParams(), R=[0.1, 0.6], alpha=[0.2])

@@ -172,7 +172,7 @@ def test_parameter_error_lists_every_problem():
 
 def test_wrong_parameter_type_and_shapes():
     p = KneedParams()
-    with pytest.raises(TypeError, match="KneedParams"):
+    with pytest.raises(sg.CapabilityError, match="compass model has no 'knee_strike'"):
         sg.knee_strike(sg.CompassParams(), [0, 0, 0], [0, 0, 0])
     with pytest.raises(InputError, match=r"shape \(3,\)"):
         sg.knee_strike(p, [0.1, 0.2], [0, 0])
@@ -465,7 +465,7 @@ def test_kneed_gait_splits_knee_and_heel_strike_losses(fig3_gait):
 
     p, ctl, g = fig3_gait
     tr = simulate(p, ctl, g.state, steps=1)
-    assert g.knee_strike_loss == pytest.approx(-tr.impacts.knee_energy_change[0], rel=1e-9)
+    assert g.knee_strike_loss == pytest.approx(-tr.events.of("knee_strike").energy_change[0], rel=1e-9)
     w = tr.impacts.dtheta_minus[0]
     heel = 0.5 * w @ impact_matrix(p, float(tr.impacts.alpha[0])) @ w
     assert g.energy_loss - g.knee_strike_loss == pytest.approx(heel, rel=1e-8)
@@ -488,11 +488,12 @@ def test_kneed_walk_energy_in_every_phase(fig3_gait):
             rhs = k * (tr.X_g[sel] - tr.X_g[sel][0])
             np.testing.assert_allclose(lhs, rhs, atol=1e-8, err_msg=f"step {s} phase {ph}")
     imp = tr.impacts
-    assert np.all(imp.knee_energy_change < 0) and np.all(imp.energy_change < 0)
+    knee = tr.events.of("knee_strike")
+    assert np.all(knee.energy_change < 0) and np.all(imp.energy_change < 0)
     # E jumps by the knee-strike loss between the free-knee end and the locked start
     for s in range(2):
         i = np.flatnonzero((tr.step == s) & (tr.phase == 0))[-1]
-        assert tr.E[i + 1] - tr.E[i] == pytest.approx(imp.knee_energy_change[s], abs=1e-10)
+        assert tr.E[i + 1] - tr.E[i] == pytest.approx(knee.energy_change[s], abs=1e-10)
         assert tr.theta[i, 2] - tr.theta[i, 1] == pytest.approx(0.0, abs=1e-10)  # knee-strike at th3 = th2
     # the swing sole stays above ground for the default mass split
     assert tr.scuffs == 0 and tr.min_clearance > 0
