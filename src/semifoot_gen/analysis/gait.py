@@ -18,6 +18,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from semifoot_gen import _checks
+from semifoot_gen.analysis import search as S
 from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, prepare
 from semifoot_gen.analysis.metrics import step_metrics
 from semifoot_gen.analysis.simulate import events_of
@@ -126,6 +127,9 @@ class Solver:
         return NW.jacobian(*self._args(), x, x, e.p, e.c, e.opts, m.n_state, m.n_aux,
                            self.fd if fd is None else fd, NW.CENTRAL)
 
+    def failed(self, status, reason) -> Gait:
+        return failed_gait(self.model, np.full(self.model.n_state, np.nan), status, reason)
+
     def newton_only(self, x0):
         """(converged, x): Newton alone, no multipliers or metrics (continuation steps)."""
         e, m = self.eng, self.model
@@ -219,15 +223,13 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
     set Newton's finite-difference scheme and step-halving rule.  Model
     options (kneed: scuff_tol, allow_scuff) are keywords.
     """
-    from semifoot_gen.analysis import search as S
-
     kw = dict(impact_params=impact_params, tol=tol, max_iter=max_iter, fd_step=fd_step, rtol=rtol, atol=atol,
               min_alpha=min_alpha, t_max=t_max, h_max=h_max, max_steps=max_steps, settle_steps=settle_steps,
               jacobian=jacobian, halvings=halvings, model_options=model_options)
     slv = check_find_options(params, controller, search=search, **kw)
     if guess is not None:
         return slv.solve(section_point(slv, guess), "guess")
-    return S.default_search(slv, int(settle_steps), search, kw)
+    return S.default_search(slv, int(settle_steps), search, kw, solver)
 
 
 def check_find_options(params, controller, *, search="full", **kw) -> Solver:
@@ -235,9 +237,7 @@ def check_find_options(params, controller, *, search="full", **kw) -> Solver:
 
     Keywords other than the solver's are model options.
     """
-    from semifoot_gen.analysis.search import SEARCHES
-
-    if search not in SEARCHES:
+    if search not in S.SEARCHES:
         raise InputError(f"search={search!r} must be one of {SEARCHES}")
     if "model_options" not in kw:
         kw = _split(kw)

@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
 SEARCHES = ("full", "guesses")
 FIRST_STEP = 0.25  # fraction of the anchor-to-target path of the first continuation step
 MAX_HALVINGS = 6  # consecutive step halvings before a continuation gives up
@@ -69,18 +67,16 @@ def blend(a, b, s):
     return type(a)(**vals)
 
 
-def _continue(slv, anchor_gait, pa, ca, kw):
+def _continue(slv, anchor_gait, pa, ca, kw, make_solver):
     """Follow the anchor's gait to the target along the straight parameter path; None if it breaks off.
 
     Intermediate points are Newton solves only (no multipliers), started from
     the secant predictor through the last two points on the path.
     """
-    from semifoot_gen.analysis.gait import solver
-
     target_p, target_c = slv.eng.params, slv.eng.controller
     opts = {k: v for k, v in kw.items() if k != "max_iter"}
     s, ds = 0.0, FIRST_STEP
-    a_slv = solver(pa, ca, **opts)
+    a_slv = make_solver(pa, ca, **opts)
     x = a_slv.section(anchor_gait.state)
     prev = None  # (s, x) of the point before
     halvings = 0
@@ -88,7 +84,7 @@ def _continue(slv, anchor_gait, pa, ca, kw):
         if s >= 1.0:
             break
         s_try = min(1.0, s + ds)
-        step = solver(blend(pa, target_p, s_try), blend(ca, target_c, s_try), max_iter=STEP_ITER, **opts)
+        step = make_solver(blend(pa, target_p, s_try), blend(ca, target_c, s_try), max_iter=STEP_ITER, **opts)
         x0 = x if prev is None else x + (x - prev[1]) * (s_try - s) / (s - prev[0])
         ok, x_new = step.newton_only(x0)
         if not ok and prev is not None:
@@ -106,9 +102,8 @@ def _continue(slv, anchor_gait, pa, ca, kw):
     return slv.solve(x, "continuation")
 
 
-def default_search(slv, settle_steps, search, kw):
-    from semifoot_gen.analysis.gait import find_gait
-
+def default_search(slv, settle_steps, search, kw, make_solver):
+    """The search of the module docstring; make_solver(params, controller, **kw) binds a solver."""
     g, best = _from_guesses(slv, settle_steps)
     if g is not None:
         return g
@@ -118,18 +113,15 @@ def default_search(slv, settle_steps, search, kw):
         for pa, ca in slv.model.anchors(*target):
             if (pa, ca) == target or type(ca) is not type(target[1]):
                 continue
-            opts = {k: v for k, v in kw.items() if k != "model_options"}
-            ga = find_gait(pa, ca, **opts, search="guesses", **(kw["model_options"] or {}))
-            if not ga.converged:
+            ga, _ = _from_guesses(make_solver(pa, ca, **kw), settle_steps)
+            if ga is None:
                 continue
-            g = _continue(slv, ga, pa, ca, kw)
+            g = _continue(slv, ga, pa, ca, kw, make_solver)
             if g is not None and g.converged:
                 return dataclasses.replace(g, found_by=f"continuation from {_describe(pa, ca, target)}")
         tried += " and continuation from the model's anchors"
     if best is None:
-        from semifoot_gen.analysis.gait import failed_gait
-
-        return failed_gait(slv.model, slv.full(np.full(slv.model.n_section, np.nan)), "no_guess", "the model has no guesses")
+        return slv.failed("no_guess", "the model has no guesses")
     return dataclasses.replace(best, reason=best.reason + f" ({tried})")
 
 

@@ -128,6 +128,71 @@ def _grow(ts, ys, n):
 
 
 @nb.njit(cache=True, nogil=True)
+def _finite(y):
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@nb.njit(cache=True, nogil=True)
+def _push(ts, ys, nrec, t, y, record):
+    """Record (t, y): appended when ``record``, else kept as the single end sample."""
+    if not record:
+        ts[1] = t
+        SM.put_row(ys, 1, y)
+        return ts, ys, 2
+    if nrec == ts.shape[0]:
+        ts, ys = _grow(ts, ys, nrec)
+    ts[nrec] = t
+    SM.put_row(ys, nrec, y)
+    return ts, ys, nrec + 1
+
+
+@nb.njit(cache=True, nogil=True)
+def locate_event(rhs, event, mode, t, y, h, p, c, K, Ktry, ytmp, ytry, g_old, g_new):
+    """Illinois on s in (0, h] for the guard crossing of the step from (t, y); ytry = the state at t + s.
+
+    Trial states are fresh DOP853 steps of length s from (t, y).  Returns (rhs code, s).
+    """
+    n = y.shape[0]
+    a, fa = 0.0, g_old
+    b, fb = h, g_new
+    side = 0
+    s = h
+    fs = g_new
+    for _ in range(60):
+        s = b - fb * (b - a) / (fb - fa)
+        if not (a < s < b):
+            s = 0.5 * (a + b)
+        for i in range(n):
+            Ktry[0, i] = K[0, i]
+        code = rk_step(rhs, mode, t, y, s, p, c, Ktry, ytmp, ytry)
+        if code != 0:
+            return code, s
+        fs = event(mode, t + s, ytry, p, c)
+        if fs > 0.0:
+            a, fa = s, fs
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = s, fs
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        if abs(fs) < EVENT_TOL or (b - a) <= 4.0 * 2.2e-16 * max(1.0, abs(t + b)):
+            break
+    if fs > 0.0 and abs(fs) >= EVENT_TOL:
+        # bracket collapsed first: take the state on the far side of the guard
+        for i in range(n):
+            Ktry[0, i] = K[0, i]
+        rk_step(rhs, mode, t, y, b, p, c, Ktry, ytmp, ytry)
+        s = b
+    return 0, s
+
+
+@nb.njit(cache=True, nogil=True)
 def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_max, max_steps, record):
     """Integrate y' = rhs(mode, ...) until the armed guard crosses zero downwards.
 
@@ -187,72 +252,19 @@ def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_
         st = check(mode, t_new, ynew, p, c)
         g_new = event(mode, t_new, ynew, p, c)
         if st == 1 and g_old > 0.0 and g_new <= 0.0:
-            # Illinois on s in (0, h]: trial states are fresh steps from (t, y).
-            a, fa = 0.0, g_old
-            b, fb = h, g_new
-            side = 0
-            s = h
-            for _ in range(60):
-                s = b - fb * (b - a) / (fb - fa)
-                if not (a < s < b):
-                    s = 0.5 * (a + b)
-                for i in range(n):
-                    Ktry[0, i] = K[0, i]
-                code = rk_step(rhs, mode, t, y, s, p, c, Ktry, ytmp, ytry)
-                if code != 0:
-                    return ABORT, code, t, y, ts, ys, nrec, nsteps
-                fs = event(mode, t + s, ytry, p, c)
-                if fs > 0.0:
-                    a, fa = s, fs
-                    if side == -1:
-                        fb *= 0.5
-                    side = -1
-                else:
-                    b, fb = s, fs
-                    if side == 1:
-                        fa *= 0.5
-                    side = 1
-                if abs(fs) < EVENT_TOL or (b - a) <= 4.0 * 2.2e-16 * max(1.0, abs(t + b)):
-                    break
-            if fs > 0.0 and abs(fs) >= EVENT_TOL:
-                # bracket collapsed first: take the state on the far side of the guard
-                for i in range(n):
-                    Ktry[0, i] = K[0, i]
-                rk_step(rhs, mode, t, y, b, p, c, Ktry, ytmp, ytry)
-                s = b
-            t_ev = t + s
-            if record:
-                if nrec == ts.shape[0]:
-                    ts, ys = _grow(ts, ys, nrec)
-                ts[nrec] = t_ev
-                SM.put_row(ys, nrec, ytry)
-                nrec += 1
-            else:
-                ts[1] = t_ev
-                SM.put_row(ys, 1, ytry)
-                nrec = 2
-            return EVENT, 0, t_ev, ytry.copy(), ts, ys, nrec, nsteps
+            code, s = locate_event(rhs, event, mode, t, y, h, p, c, K, Ktry, ytmp, ytry, g_old, g_new)
+            if code != 0:
+                return ABORT, code, t, y, ts, ys, nrec, nsteps
+            ts, ys, nrec = _push(ts, ys, nrec, t + s, ytry, record)
+            return EVENT, 0, t + s, ytry.copy(), ts, ys, nrec, nsteps
         t = t_new
         for i in range(n):
             y[i] = ynew[i]
             K[0, i] = K[_NS, i]
         g_old = g_new
-        if record:
-            if nrec == ts.shape[0]:
-                ts, ys = _grow(ts, ys, nrec)
-            ts[nrec] = t
-            SM.put_row(ys, nrec, y)
-            nrec += 1
-        else:
-            ts[1] = t
-            SM.put_row(ys, 1, y)
-            nrec = 2
+        ts, ys, nrec = _push(ts, ys, nrec, t, y, record)
         if st < 0:
             return CHECK, st, t, y.copy(), ts, ys, nrec, nsteps
-        ok = True
-        for i in range(n):
-            if not math.isfinite(y[i]):
-                ok = False
-        if not ok:
+        if not _finite(y):
             return UNDERFLOW, 0, t, y.copy(), ts, ys, nrec, nsteps
         h *= min(MAX_FACTOR, SAFETY * err**ERR_EXP) if err > 0.0 else MAX_FACTOR
