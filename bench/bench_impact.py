@@ -25,7 +25,7 @@ NR, NA = 1001, 1000
 def baselines():
     import sympy as sp
 
-    from derive import compass as dc
+    from derive.models import compass as dc
 
     syms = [dc.th1, dc.th2] + dc.PARAMS
     Mbar, J, H = dc.extended_mass_matrix(), dc.impact_jacobian(), dc.pre_impact_map()

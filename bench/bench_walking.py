@@ -30,7 +30,7 @@ def baseline():
     from scipy.integrate import solve_ivp
     from scipy.optimize import fsolve
 
-    from derive import compass as dc
+    from derive.models import compass as dc
 
     L = dc.lagrangian_terms()
     syms = [dc.th1, dc.th2, dc.dth1, dc.dth2] + dc.PARAMS

@@ -321,3 +321,42 @@ def test_R0_passive_gait_matches_goswamis_published_fixed_point():
     g = find_gait(CompassParams(gamma=GAMMA, g=9.8), Passive())
     assert g.converged
     np.testing.assert_allclose(g.state, [-0.2187, 0.3234, 1.0918, 0.3772], atol=6e-5, rtol=0)
+
+
+@pytest.mark.parametrize("R", [0.0, 0.2, 0.4, 0.6])
+def test_default_search_finds_the_passive_3_degree_gaits(R):
+    """Issue 8: from its defaults find_gait finds the passive gait on 3 degrees; the fixed point is checked
+    by mapping it once (P(x) = x), and the stable gait is preferred where the walk converges to one."""
+    p = CompassParams(R=R, gamma=GAMMA)
+    g = find_gait(p, Passive())
+    assert g.converged, g.reason
+    st, nxt = step_map_full(p, Passive(), g.state)
+    assert st == "walked" and np.max(np.abs(nxt - g.state)) < 1e-9
+    if R <= 0.4:  # stable gaits exist there (R = 0: Goswami et al.; R = 0.2, 0.4: a walk from the guesses settles)
+        assert g.stable, (R, g.max_multiplier)
+
+
+@pytest.mark.parametrize("params,phi", [(CompassParams(R=r), 0.01) for r in (0.1, 0.2, 0.3, 0.4, 0.5)]
+                         + [(CompassParams(R=0.0), 0.005)])
+def test_default_search_finds_the_uvpdw_gaits(params, phi):
+    g = find_gait(params, UVPDW(phi=phi))
+    assert g.converged, g.reason
+    st, nxt = step_map_full(params, UVPDW(phi=phi), g.state)
+    assert st == "walked" and np.max(np.abs(nxt - g.state)) < 1e-9
+    assert abs(g.balance_residual) < 1e-8 * g.energy_loss
+
+
+def test_continuation_route_of_the_search_reaches_the_target_gait():
+    """Search step 3 (analysis/search.py) followed from the compass anchor (R = 0.3 m, phi = 0.02 rad) to
+    R = 0.5 m, phi = 0.012 rad lands on the gait Newton finds from the target's own guesses."""
+    from semifoot_gen.analysis import search
+    from semifoot_gen.analysis.gait import solver
+
+    pa, ca = CompassParams(R=0.3), UVPDW(phi=0.02)
+    target = (CompassParams(R=0.5), UVPDW(phi=0.012))
+    kw = dict(tol=1e-11, settle_steps=0)
+    anchor = find_gait(pa, ca)
+    g = search._continue(solver(*target, **kw), anchor, pa, ca, kw, solver)
+    ref = find_gait(*target)
+    assert g.converged and g.found_by == "continuation"
+    np.testing.assert_allclose(g.state, ref.state, atol=1e-8)

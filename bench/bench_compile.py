@@ -1,0 +1,96 @@
+"""Benchmark (issue 8): compilation with an empty numba cache, and the first gaits with a warm one.
+
+In a fresh NUMBA_CACHE_DIR, one process imports the package, compiles each
+model's functions (importing its module), then finds the first compass and
+the first kneed gait (the engine compiles once, with the first gait); a
+second process repeats it with the now warm cache.  Baseline, measured in
+the same run: the same two gaits with the toolchain before the hybrid core
+(commit BASELINE, its own kernels), also with an empty cache.
+
+    python bench/bench_compile.py
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+from bench_common import machine, table
+
+BASELINE = "4919f39"  # the last commit with the two hand-copied walkers
+ROOT = Path(__file__).resolve().parent.parent
+
+OURS = """
+import json, time
+t0 = time.perf_counter()
+import semifoot_gen as s
+from semifoot_gen import CompassParams, KneedParams, UVPDW, find_gait
+t1 = time.perf_counter()
+import semifoot_gen.models.compass
+t2 = time.perf_counter()
+import semifoot_gen.models.kneed
+t3 = time.perf_counter()
+g = find_gait(CompassParams(R=0.3), UVPDW(phi=0.02))
+t4 = time.perf_counter()
+k = find_gait(KneedParams(R=0.4), UVPDW(phi=0.015))
+t5 = time.perf_counter()
+assert g.converged and k.converged
+print(json.dumps(dict(imports=t1 - t0, compass_model=t2 - t1, kneed_model=t3 - t2, compass_gait=t4 - t3,
+                      kneed_gait=t5 - t4, total=t5 - t0)))
+"""
+
+OLD = """
+import json, time
+t0 = time.perf_counter()
+from semifoot_gen import CompassParams, KneedParams, UVPDW, find_gait
+g = find_gait(CompassParams(R=0.3), UVPDW(phi=0.02))
+t1 = time.perf_counter()
+k = find_gait(KneedParams(R=0.4), UVPDW(phi=0.015))
+t2 = time.perf_counter()
+assert g.converged and k.converged
+print(json.dumps(dict(compass_gait=t1 - t0, kneed_gait=t2 - t1, total=t2 - t0)))
+"""
+
+
+def run(code, cache, pythonpath=None):
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, cwd=cache)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def baseline_tree(tmp) -> str | None:
+    """The baseline's src/ and generated/ unpacked into tmp (None outside a git checkout)."""
+    arch = Path(tmp) / "base.tar"
+    r = subprocess.run(["git", "archive", "-o", str(arch), BASELINE, "src", "generated"], cwd=ROOT, capture_output=True)
+    if r.returncode != 0:
+        return None
+    with tarfile.open(arch) as t:
+        t.extractall(Path(tmp) / "base", filter="data")
+    (Path(tmp) / "base" / "src" / "semifoot_gen" / "generated").symlink_to(Path(tmp) / "base" / "generated")
+    return str(Path(tmp) / "base" / "src")
+
+
+def main():
+    print(machine())
+    with tempfile.TemporaryDirectory() as c1, tempfile.TemporaryDirectory() as c2, tempfile.TemporaryDirectory() as tb:
+        cold = run(OURS, c1)
+        warm = run(OURS, c1)
+        src = baseline_tree(tb)
+        old = run(OLD, c2, src) if src else None
+    rows = [[k, f"{cold[k]:.2f} s", f"{warm[k]:.2f} s", f"{old[k]:.2f} s" if old and k in old else "-"]
+            for k in ("imports", "compass_model", "kneed_model", "compass_gait", "kneed_gait", "total")]
+    print("empty numba cache (cold) vs warm cache; compass: UVPDW phi=0.02, R=0.3 m; kneed: UVPDW phi=0.015, R=0.4 m")
+    print(table(["stage", "cold", "warm", f"baseline {BASELINE}, cold"], rows))
+    if old:
+        print(f"cold total: {old['total'] / cold['total']:.1f}x faster than the baseline (target: <= 20 s; warm <= 2 s)")
+
+
+if __name__ == "__main__":
+    main()

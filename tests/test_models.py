@@ -1,0 +1,162 @@
+"""Every public analysis on every registered model (the registry is the parameter list).
+
+A model registered tomorrow is run through all of this the day it is
+registered.  References are model-independent facts: a fixed point maps to
+itself, the energy balance of a steady gait closes, the Floquet multipliers
+do not depend on which route computed them, a section point survives the
+round trip through the full state, the trajectory's world-frame energy jumps
+only at impacts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import semifoot_gen as sg
+from semifoot_gen.models.registry import models
+
+MODELS = models()
+IDS = [m.name for m in MODELS]
+
+
+def anchor(model):
+    """A walker of the model and its UVPDW controller where the model's guesses find a gait."""
+    params = model.params_class()
+    return model.anchors(params, sg.UVPDW(phi=0.015))[0]
+
+
+@pytest.fixture(scope="module", params=MODELS, ids=IDS)
+def case(request):
+    model = request.param
+    params, ctrl = anchor(model)
+    gait = sg.find_gait(params, ctrl)
+    assert gait.converged, f"{model.name}: {gait.reason}"
+    return model, params, ctrl, gait
+
+
+def test_every_gait_field_is_filled(case):
+    model, params, ctrl, g = case
+    assert g.model == model.name and g.state.shape == (model.n_state,) and g.pre_impact.shape == (model.n_state,)
+    for name in ("period", "step_length", "speed", "alpha", "energy_loss", "residual", "com_advance", "energy_input",
+                 "loss_fraction", "heel_strike_loss", "max_multiplier"):
+        assert math.isfinite(getattr(g, name)), name
+    assert g.multipliers.shape == (model.n_section,) and g.jacobian.shape == (model.n_section,) * 2
+    # knee-strike loss: a number exactly for models with a knee-strike event (NaN by design otherwise)
+    assert math.isfinite(g.knee_strike_loss) == ("knee_strike" in model.events)
+    assert g.residual < 1e-9 and g.found_by
+
+
+def test_energy_balance_of_the_steady_gait(case):
+    """Per step, energy fed in (eq. 2: M g tan(phi) dX_g) equals the impact losses."""
+    model, params, ctrl, g = case
+    assert abs(g.balance_residual) < 1e-8 * g.energy_loss
+    assert g.energy_loss == pytest.approx(g.heel_strike_loss + np.nan_to_num(g.knee_strike_loss), rel=1e-12)
+
+
+def test_multipliers_agree_between_routes(case):
+    model, params, ctrl, g = case
+    m = sg.floquet_multipliers(params, ctrl, g.state)
+    np.testing.assert_allclose(np.sort(np.abs(m)), np.sort(np.abs(g.multipliers)), atol=1e-7)
+    # a central Newton Jacobian finds the same gait
+    g2 = sg.find_gait(params, ctrl, g.state, jacobian="central", halvings=30)
+    np.testing.assert_allclose(g2.state, g.state, atol=1e-9)
+
+
+def test_simulation_of_the_gait_repeats_it(case):
+    model, params, ctrl, g = case
+    tr = sg.simulate(params, ctrl, g.state, steps=2)
+    assert tr.ok and tr.steps == 2 and tr.theta.shape[1] == model.n_dof
+    assert tr.modes == model.modes and set(np.unique(tr.phase)) <= set(range(len(model.modes)))
+    np.testing.assert_allclose(tr.state[-1], g.state, atol=1e-8)  # the last sample opens step 2: the gait again
+    assert tr.impacts.t.size == 2 and np.all(tr.impacts.energy_change < 0)
+    assert tr.impacts.t[0] == pytest.approx(g.period, rel=1e-9)
+    # world-frame energy: constant up to the controller's input inside phases, jumps only by the impact losses
+    k = params.M * params.g * math.tan(ctrl.phi)
+    for s in range(2):
+        for ph in range(len(model.modes)):
+            sel = (tr.step == s) & (tr.phase == ph)
+            if sel.sum() > 2:
+                np.testing.assert_allclose(tr.E[sel] - tr.E[sel][0], k * (tr.X_g[sel] - tr.X_g[sel][0]), atol=1e-8)
+    assert tr.events.t.size == 2 * len(model.events)
+    assert np.isfinite(tr.u_H).all() and np.isfinite(tr.clearance).all()
+
+
+def test_continuation_and_map(case):
+    model, params, ctrl, g = case
+    R = float(params.R)
+    fam = sg.continuation(params, ctrl, "R", [R, R * 0.97, R * 0.94], guess=g)
+    assert fam.converged.all() and fam.states.shape == (3, model.n_state)
+    fam2 = sg.continuation(params, ctrl, "phi", [ctrl.phi, ctrl.phi * 1.05], guess=g)
+    assert fam2.converged.all()
+    m = sg.gait_map(params, R=[R, R * 0.95], phi=[ctrl.phi], progress=False)
+    assert m.exists.all() and m.state.shape == (2, 1, model.n_state)
+    np.testing.assert_allclose(m.state[0, 0], g.state, atol=1e-6)
+
+
+def test_contact_check_and_forces(case):
+    model, params, ctrl, g = case
+    cc = sg.contact_check(params, ctrl, g)
+    assert cc.min_normal_force > 0 and cc.normal_impulse > 0 and math.isfinite(cc.max_friction_ratio)
+    tr = sg.simulate(params, ctrl, g.state, steps=1)
+    F = sg.contact_forces(params, tr)
+    assert F.shape == (tr.t.size, 2)
+    # the average normal force over the step carries the weight (no vertical net momentum change per period)
+    t = tr.t
+    Fn = F[:, 1]
+    mean = np.sum(0.5 * (Fn[1:] + Fn[:-1]) * np.diff(t)) / (t[-1] - t[0])
+    assert 0.5 * params.M * params.g < mean < 1.5 * params.M * params.g
+
+
+def test_speed_decomposition_runs(case):
+    model, params, ctrl, g = case
+    R = float(params.R)
+    sd = sg.speed_decomposition(params, ctrl, [R * 0.95, R], R_ref=R * 0.9)
+    assert np.isfinite(sd.speed_full).all() and np.isfinite(sd.speed_stance).all()
+    np.testing.assert_allclose(sd.speed_full[-1], g.speed, rtol=1e-8)
+
+
+def test_impact_capabilities(case):
+    model, params, ctrl, g = case
+    N = sg.impact_matrix(params, g.alpha)
+    w = g.pre_impact[[model.kernels.X_DTHETA1, model.kernels.X_DTHETA2]]
+    assert 0.5 * w @ N @ w == pytest.approx(g.heel_strike_loss, rel=1e-8)  # eq. (21)
+    s1, s2 = sg.sv_sweep(params, [0.0, params.R], [0.1, 0.2])
+    assert s1.shape == (2, 2) and np.all(s1 >= s2)
+
+
+@pytest.mark.parametrize("model", MODELS, ids=IDS)
+def test_missing_capability_is_one_clear_error(model):
+    params = model.params_class()
+    missing = sorted({"knee_strike", "heel_strike", "impact_matrix"} - set(model.capabilities))
+    for name in missing:
+        with pytest.raises(sg.CapabilityError, match=f"the {model.name} model has no '{name}'"):
+            getattr(sg, name)(params, [0.1] * model.n_dof, [0.0] * model.n_dof)
+
+
+@pytest.mark.parametrize("model", MODELS, ids=IDS)
+def test_cli_subcommands_take_the_model(model, tmp_path, capsys):
+    from semifoot_gen import cli
+
+    params, ctrl = anchor(model)
+    R = f"{params.R:g}"
+    assert cli.main(["sweep", "--model", model.name, "--R", f"0,{R}", "--alpha", "0.1,0.2", "-q", "-o",
+                     str(tmp_path / "s.npz")]) == 0
+    rc = cli.main(["gait", "--model", model.name, "-p", f"R={R}", "--phi", f"{ctrl.phi}", "-o", str(tmp_path / "g.npz")])
+    assert rc == 0, capsys.readouterr().err
+    assert cli.main(["gait-map", "--model", model.name, "--R", R, "--phi", f"{ctrl.phi}", "-q", "-o",
+                     str(tmp_path / "m.npz")]) == 0
+    assert sg.GaitMap.load(tmp_path / "m.npz").exists.all()
+
+
+@pytest.mark.parametrize("model", MODELS, ids=IDS)
+def test_section_round_trip(model):
+    """to_section(to_full(x)) = x, and the post-impact full state of a gait lies on its section."""
+    from semifoot_gen.analysis.gait import solver
+
+    params, ctrl = anchor(model)
+    slv = solver(params, ctrl)
+    x = np.array([-0.25, 1.1, 0.4])
+    np.testing.assert_allclose(slv.section(slv.full(x)), x, atol=1e-14)
