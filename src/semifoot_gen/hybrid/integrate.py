@@ -117,7 +117,7 @@ def initial_step(y, f0, rtol, atol):
     return 0.01 * d0 / d1
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _grow(ts, ys, n):
     ts2 = np.empty(2 * ts.shape[0])
     ys2 = np.empty((2 * ts.shape[0], ys.shape[1]))
@@ -127,7 +127,7 @@ def _grow(ts, ys, n):
     return ts2, ys2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _finite(y):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -135,7 +135,7 @@ def _finite(y):
     return True
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _push(ts, ys, nrec, t, y, record):
     """Record (t, y): appended when ``record``, else kept as the single end sample."""
     if not record:

@@ -19,7 +19,7 @@ from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def engine_status(outcome, code, mode):
     """The engine status of a phase that ended without its event (layout.py)."""
     if outcome == I.T_MAX:
@@ -33,7 +33,7 @@ def engine_status(outcome, code, mode):
     return L.FAILED
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _finite(y):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -41,7 +41,7 @@ def _finite(y):
     return True
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _grow_samples(T, Y, MS, nrec, need):
     new = max(2 * T.shape[0], need)
     T2 = np.empty(new)
@@ -55,7 +55,7 @@ def _grow_samples(T, Y, MS, nrec, need):
     return T2, Y2, M2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _event_row(EV, nev, mode, t, step, ym, yp, aux):
     if nev == EV.shape[0]:
         E2 = np.empty((2 * EV.shape[0] + 1, EV.shape[1]))

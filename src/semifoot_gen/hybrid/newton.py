@@ -33,7 +33,8 @@ def step_map(rhs, guard, check, reset, to_full, to_section, x, p, c, opts, n_ful
     xn = np.full(x.shape[0], np.nan)
     if to_full(x, p, y0) != 0:
         return L.FAILED, xn
-    status, k, T, Y, MS, EV = walk(rhs, guard, check, reset, y0, p, c, 1, opts, n_aux, False)
+    # np.int64(1) and a computed False: literal arguments would compile a second copy of walk
+    status, k, T, Y, MS, EV = walk(rhs, guard, check, reset, y0, p, c, np.int64(1), opts, n_aux, n_aux < 0)
     if status != L.WALKED:
         return status, xn
     y1 = EV[EV.shape[0] - 1, L.EV_Y + n_full : L.EV_Y + 2 * n_full].copy()

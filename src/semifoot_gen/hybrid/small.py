@@ -12,7 +12,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def solve(A, B):
     """Solve A X = B for X (A n x n, B n x m); returns (X, det A).  det = 0: singular, X undefined.
 
@@ -60,7 +60,7 @@ def solve(A, B):
     return x, det
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def solve_vec(A, b):
     """Solve A x = b for a vector b; returns (x, det A)."""
     n = b.shape[0]
@@ -74,7 +74,7 @@ def solve_vec(A, b):
     return x, det
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def matmul(A, B):
     """A B for 2-D arrays."""
     n, k = A.shape
@@ -89,7 +89,7 @@ def matmul(A, B):
     return out
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def matvec(A, v):
     """A v."""
     n, k = A.shape
@@ -102,7 +102,7 @@ def matvec(A, v):
     return out
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def transpose(A):
     n, m = A.shape
     out = np.empty((m, n))
@@ -112,7 +112,7 @@ def transpose(A):
     return out
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def dot(u, v):
     s = 0.0
     for i in range(u.shape[0]):
@@ -120,21 +120,21 @@ def dot(u, v):
     return s
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def put_row(A, i, v):
     """A[i, :] = v (loops: no broadcasting checks to compile)."""
     for j in range(v.shape[0]):
         A[i, j] = v[j]
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def put(dst, start, v):
     """dst[start : start + len(v)] = v."""
     for j in range(v.shape[0]):
         dst[start + j] = v[j]
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def fill(dst, value):
     for j in range(dst.shape[0]):
         dst[j] = value

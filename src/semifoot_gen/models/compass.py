@@ -42,7 +42,7 @@ HALF_PI = 0.5 * math.pi
 TH1, TH2, W1, W2 = K.X_THETA1, K.X_THETA2, K.X_DTHETA1, K.X_DTHETA2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def hip_torque(y, p, c):
     """u_H [N m]: 0 (passive) or eq. (4); NaN where |dtheta_H| < the threshold (singular)."""
     if c[L.C_KIND] == L.KIND_PASSIVE:

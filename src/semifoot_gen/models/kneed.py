@@ -58,7 +58,7 @@ CHECK_SCUFF, CHECK_LANDED = -2, -3
 RESET_SCUFF, RESET_SINGULAR = -1, -2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def hip_torque(y, p, c):
     """u_H [N m]: 0 (passive) or eq. (4) with the kneed CoM; NaN where |dtheta_H| < the threshold."""
     if c[L.C_KIND] == L.KIND_PASSIVE:
@@ -71,7 +71,7 @@ def hip_torque(y, p, c):
     return c[L.C_GAIN] * K.com_x_dot(y[TH1 : TH3 + 1], y[W1 : W3 + 1], p) / dthH
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _solve3(M, r, out):
     """out = M^-1 r for a symmetric positive definite 3 x 3 M (Cramer)."""
     a, b, c = M[0, 0], M[0, 1], M[0, 2]
@@ -154,7 +154,7 @@ def check(mode, t, y, p, c):
     return 0
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def _next_free(y, p, c):
     """FREE, or FREE | INSTANT when the straight knee would be pushed into hyperextension; < 0 if singular."""
     if y[TH3] != y[TH2] or y[W3] != y[W2]:
