@@ -40,8 +40,19 @@ t4 = time.perf_counter()
 k = find_gait(KneedParams(R=0.4), UVPDW(phi=0.015))
 t5 = time.perf_counter()
 assert g.converged and k.converged
+import time as _t
+def _best(fn, n):
+    b = 1e9
+    for _ in range(n):
+        t = _t.perf_counter(); fn(); b = min(b, _t.perf_counter() - t)
+    return b
+from semifoot_gen import simulate
+p, c = CompassParams(R=0.3), UVPDW(phi=0.02)
+y = g.state.copy(); y[0] -= 0.01; y[1] += 0.01; y[2] *= 1.02; y[3] *= 0.98
+step = _best(lambda: simulate(p, c, g.state, steps=1, rtol=1e-10, atol=1e-12), 30)
+fixed = _best(lambda: find_gait(p, c, guess=y, rtol=1e-10, atol=1e-12, tol=1e-9), 10)
 print(json.dumps(dict(imports=t1 - t0, compass_model=t2 - t1, kneed_model=t3 - t2, compass_gait=t4 - t3,
-                      kneed_gait=t5 - t4, total=t5 - t0)))
+                      kneed_gait=t5 - t4, total=t5 - t0, step=step, fixed=fixed)))
 """
 
 OLD = """
@@ -53,7 +64,18 @@ t1 = time.perf_counter()
 k = find_gait(KneedParams(R=0.4), UVPDW(phi=0.015))
 t2 = time.perf_counter()
 assert g.converged and k.converged
-print(json.dumps(dict(compass_gait=t1 - t0, kneed_gait=t2 - t1, total=t2 - t0)))
+import time as _t
+def _best(fn, n):
+    b = 1e9
+    for _ in range(n):
+        t = _t.perf_counter(); fn(); b = min(b, _t.perf_counter() - t)
+    return b
+from semifoot_gen import simulate
+p, c = CompassParams(R=0.3), UVPDW(phi=0.02)
+y = g.state.copy(); y[0] -= 0.01; y[1] += 0.01; y[2] *= 1.02; y[3] *= 0.98
+step = _best(lambda: simulate(p, c, g.state, steps=1, rtol=1e-10, atol=1e-12), 30)
+fixed = _best(lambda: find_gait(p, c, guess=y, rtol=1e-10, atol=1e-12, tol=1e-9), 10)
+print(json.dumps(dict(compass_gait=t1 - t0, kneed_gait=t2 - t1, total=t2 - t0, step=step, fixed=fixed)))
 """
 
 
@@ -84,12 +106,17 @@ def main():
         warm = run(OURS, c1)
         src = baseline_tree(tb)
         old = run(OLD, c2, src) if src else None
+        old_warm = run(OLD, c2, src) if src else None
     rows = [[k, f"{cold[k]:.2f} s", f"{warm[k]:.2f} s", f"{old[k]:.2f} s" if old and k in old else "-"]
             for k in ("imports", "compass_model", "kneed_model", "compass_gait", "kneed_gait", "total")]
     print("empty numba cache (cold) vs warm cache; compass: UVPDW phi=0.02, R=0.3 m; kneed: UVPDW phi=0.015, R=0.4 m")
     print(table(["stage", "cold", "warm", f"baseline {BASELINE}, cold"], rows))
     if old:
         print(f"cold total: {old['total'] / cold['total']:.1f}x faster than the baseline (target: <= 20 s; warm <= 2 s)")
+        rows = [[name, f"{warm[k] * 1e3:.3f} ms", f"{old_warm[k] * 1e3:.3f} ms", f"{old_warm[k] / warm[k]:.2f}"]
+                for name, k in (("one UVPDW step (simulate, steps=1)", "step"), ("fixed point + multipliers", "fixed"))]
+        print("warm, best of 30 / 10 (Table I, R = 0.3 m, phi = 0.02 rad, rtol 1e-10):")
+        print(table(["task", "hybrid core", f"baseline {BASELINE}", "baseline / core"], rows))
 
 
 if __name__ == "__main__":

@@ -217,7 +217,8 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
     (continuation).  Without one, the search of analysis/search.py:
     Newton from the model's guesses; walking ``settle_steps`` steps from them
     first (a stable gait attracts); and (``search="full"``, the default; not
-    with ``"guesses"``) continuation from the model's anchor walkers.  Never
+    with ``"guesses"``) continuation from the model's anchor walkers;
+    ``search="walk"`` only walks from the guesses, then Newton (maps).  Never
     raises for a gait that is not found: the result has ``converged`` False
     and the reason.  ``jacobian`` ("forward" or "central") and ``halvings``
     set Newton's finite-difference scheme and step-halving rule.  Model

@@ -26,9 +26,10 @@ from semifoot_gen.errors import InputError
 from semifoot_gen.models.registry import model_of
 
 # A map trades the last digits for speed: integration rtol 1e-10 and Newton
-# tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11); the default
-# search stops at the model's guesses (no anchor continuation per point).
-MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10, search="guesses")
+# tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11); a point the
+# row's continuation misses is searched by walking from the model's guesses
+# (search="walk": cheap where there is no gait, and rows continue anyway).
+MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10, search="walk")
 
 FIELDS = ("period", "step_length", "speed", "alpha", "energy_loss", "max_multiplier", "residual", "balance_residual")
 

@@ -16,6 +16,10 @@ In this order, returning the first gait that converges:
    ``MAX_HALVINGS`` times in a row, at most ``MAX_STEPS`` steps).  This reaches gaits, stable or not, on
    the same family as the anchor's.
 
+``search="guesses"`` stops after 2; ``search="walk"`` does only 2 (the
+cheapest way to learn that a point has no gait: a walk that falls fails at
+once; maps use it per point, since they continue along their rows anyway).
+
 A failure reports the closest miss (smallest residual) and says that every
 route was tried.  The result's ``found_by`` says which route found it.
 """
@@ -24,7 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 
-SEARCHES = ("full", "guesses")
+SEARCHES = ("full", "guesses", "walk")
 FIRST_STEP = 0.25  # fraction of the anchor-to-target path of the first continuation step
 MAX_HALVINGS = 6  # consecutive step halvings before a continuation gives up
 STEP_ITER = 12  # Newton iterations allowed at each continuation step
@@ -36,11 +40,11 @@ def _better(a, b):
     return b if a is None or (b is not None and b.residual < a.residual) else a
 
 
-def _from_guesses(slv, settle_steps):
+def _from_guesses(slv, settle_steps, newton_first=True):
     """(gait, closest miss): a stable gait if steps 1-2 find one, else the first unstable one, else None."""
     starts = slv.model.guesses(slv.eng.params, slv.eng.controller)
     found, miss = None, None
-    for i, x0 in enumerate(starts):
+    for i, x0 in enumerate(starts if newton_first else ()):
         g = slv.solve(x0, f"newton from guess {i}")
         if g.converged and g.stable:
             return g, None
@@ -104,7 +108,7 @@ def _continue(slv, anchor_gait, pa, ca, kw, make_solver):
 
 def default_search(slv, settle_steps, search, kw, make_solver):
     """The search of the module docstring; make_solver(params, controller, **kw) binds a solver."""
-    g, best = _from_guesses(slv, settle_steps)
+    g, best = _from_guesses(slv, settle_steps, newton_first=search != "walk")
     if g is not None:
         return g
     tried = "every default guess"

@@ -18,12 +18,14 @@ import numbers
 import numpy as np
 
 from semifoot_gen import InputError, ParameterError, find_gait
+from semifoot_gen.analysis.gaitmap import MAP_FIND_DEFAULTS
 
 FORMAT = 1  # version of the store layout
 MAX_AXES = 4
 DEFAULT_CHUNK = 256  # points per chunk, whole lines along the fastest axis first
-# gait_map's options (integration rtol 1e-10, Newton tol 1e-9): atlases trade the last digits for speed too
-FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10)
+# gait_map's options (integration rtol 1e-10, Newton tol 1e-9, search="walk"): atlases trade the last
+# digits for speed too, and their points are seeded along lines like the map's rows
+FIND_DEFAULTS = dict(MAP_FIND_DEFAULTS)
 RESERVED = ("component", "multiplier")
 
 
