@@ -55,7 +55,7 @@ MAX_FACTOR = 10.0
 ERR_EXP = -1.0 / 8.0
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def rk_step(rhs, mode, t, y, h, p, c, K, ytmp, ynew):
     """One DOP853 step of length h from (t, y) with K[0] = f(t, y) given.
 
@@ -80,7 +80,7 @@ def rk_step(rhs, mode, t, y, h, p, c, K, ytmp, ynew):
     return rhs(mode, t + h, ynew, p, c, K[_NS])
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def error_norm(y, ynew, h, K, rtol, atol):
     """Scaled RMS error of the DOP853 step (Hairer's combined 5th/3rd-order estimate)."""
     n = y.shape[0]
@@ -100,7 +100,7 @@ def error_norm(y, ynew, h, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def initial_step(y, f0, rtol, atol):
     """Hairer's first-guess step size from |y| and |f(y)| (no extra rhs call)."""
     n = y.shape[0]
@@ -149,7 +149,7 @@ def _push(ts, ys, nrec, t, y, record):
     return ts, ys, nrec + 1
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def locate_event(rhs, event, mode, t, y, h, p, c, K, Ktry, ytmp, ytry, g_old, g_new):
     """Illinois on s in (0, h] for the guard crossing of the step from (t, y); ytry = the state at t + s.
 
@@ -192,7 +192,7 @@ def locate_event(rhs, event, mode, t, y, h, p, c, K, Ktry, ytmp, ytry, g_old, g_
     return 0, s
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def integrate_event(rhs, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_max, max_steps, record):
     """Integrate y' = rhs(mode, ...) until the armed guard crosses zero downwards.
 

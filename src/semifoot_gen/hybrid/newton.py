@@ -79,7 +79,7 @@ def jacobian(rhs, guard, check, reset, to_full, to_section, x, fx, p, c, opts, n
     return L.WALKED, J
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _inf(v):
     r = 0.0
     for i in range(v.shape[0]):

@@ -12,7 +12,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def solve(A, B):
     """Solve A X = B for X (A n x n, B n x m); returns (X, det A).  det = 0: singular, X undefined.
 
@@ -60,7 +60,7 @@ def solve(A, B):
     return x, det
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def solve_vec(A, b):
     """Solve A x = b for a vector b; returns (x, det A)."""
     n = b.shape[0]
@@ -74,7 +74,7 @@ def solve_vec(A, b):
     return x, det
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def matmul(A, B):
     """A B for 2-D arrays."""
     n, k = A.shape
@@ -89,7 +89,7 @@ def matmul(A, B):
     return out
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def matvec(A, v):
     """A v."""
     n, k = A.shape
@@ -102,7 +102,7 @@ def matvec(A, v):
     return out
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def transpose(A):
     n, m = A.shape
     out = np.empty((m, n))
@@ -112,7 +112,7 @@ def transpose(A):
     return out
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", no_cpython_wrapper=True)
 def dot(u, v):
     s = 0.0
     for i in range(u.shape[0]):
