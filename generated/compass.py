@@ -33,6 +33,18 @@ PT_HIP = 1
 PT_STANCE_MASS = 2
 PT_SWING_MASS = 3
 PT_SWING_FOOT = 4
+EXT_NAMES = ('x1', 'z1', 'th1', 'x2', 'z2', 'th2')
+Q_X1 = 0
+Q_Z1 = 1
+Q_TH1 = 2
+Q_X2 = 3
+Q_Z2 = 4
+Q_TH2 = 5
+IMPULSE_NAMES = ('hip_x', 'hip_z', 'contact_x', 'contact_z')
+L_HIP_X = 0
+L_HIP_Z = 1
+L_CONTACT_X = 2
+L_CONTACT_Z = 3
 
 
 # Total ops: 57

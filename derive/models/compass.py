@@ -196,7 +196,14 @@ def layout() -> dict:
     fields = ("m_H", "m", "l", "a", "R", "g", "gamma", "I")
     state = [("theta1", "rad"), ("theta2", "rad"), ("dtheta1", "rad/s"), ("dtheta2", "rad/s")]
     points = ("stance_foot", "hip", "stance_mass", "swing_mass", "swing_foot")
-    return make(list(zip(fields, units)), state, points)
+    out = make(list(zip(fields, units)), state, points)
+    # the extended coordinates q of the heel-strike (eq. 9): each leg's foot centre and angle
+    out["EXT_NAMES"] = tuple(str(q) for q in Q)
+    out.update({f"Q_{str(q).upper()}": i for i, q in enumerate(Q)})
+    # the rows of J_I (eq. 28) and so of the impulse lambda_I: hips joined, landing foot rolling
+    out["IMPULSE_NAMES"] = ("hip_x", "hip_z", "contact_x", "contact_z")
+    out.update({f"L_{n.upper()}": i for i, n in enumerate(out["IMPULSE_NAMES"])})
+    return out
 
 
 def kernels():

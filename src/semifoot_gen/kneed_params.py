@@ -103,10 +103,10 @@ class KneedParams:
         return dataclasses.replace(self, **changes)
 
     def vector(self) -> np.ndarray:
-        """Kernel parameter vector [m_H, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]."""
-        return np.array(
-            [self.m_H, self.m1, self.m2, self.m3, self.l2, self.l3, self.a1, self.b2, self.b3, self.R, self.g, self.gamma, self.I1]
-        )
+        """Kernel parameter vector in the generated layout (generated/kneed.py: PARAM_FIELDS)."""
+        from semifoot_gen._kernels import kneed as K
+
+        return np.array([float(getattr(self, f)) for f in K.PARAM_FIELDS])
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -129,8 +129,10 @@ class CompassParams:
         return dataclasses.replace(self, **changes)
 
     def vector(self) -> np.ndarray:
-        """Kernel parameter vector [m_H, m, l, a, R, g, gamma, I]."""
-        return np.array([self.m_H, self.m, self.l, self.a, self.R, self.g, self.gamma, self.I])
+        """Kernel parameter vector in the generated layout (generated/compass.py: PARAM_FIELDS)."""
+        from semifoot_gen._kernels import compass as K
+
+        return np.array([float(getattr(self, f)) for f in K.PARAM_FIELDS])
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -77,6 +77,6 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     Hp = np.empty((6, 2))
     KC.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
     w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
-    v_trailing = (Hp @ w)[0:2]
+    v_trailing = (Hp @ w)[[KC.Q_X1, KC.Q_Z1]]
     n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])
     return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]), float(n_dir @ v_trailing))

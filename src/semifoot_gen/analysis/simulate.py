@@ -54,7 +54,9 @@ class Impacts:
         the landing foot (rows 3-4 of J_I).  The model is consistent only while
         the normal part is > 0 (the ground pushes, it cannot pull).
         """
-        f = -self.impulse[:, 2:4]
+        from semifoot_gen._kernels import compass as KC
+
+        f = -self.impulse[:, [KC.L_CONTACT_X, KC.L_CONTACT_Z]]
         t_dir = np.array([math.cos(gamma), -math.sin(gamma)])
         n_dir = np.array([math.sin(gamma), math.cos(gamma)])
         return np.column_stack([f @ t_dir, f @ n_dir])

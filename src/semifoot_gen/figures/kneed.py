@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from semifoot_gen._kernels import kneed as K
 from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.analysis.simulate import simulate
 from semifoot_gen.controllers import UVPDW
@@ -100,7 +101,8 @@ def plot_fig3(data: dict, stem) -> list[Path]:
     ang = np.linspace(0, np.pi, 25)
     for i in keep:
         q = P[i]
-        c1, hip, knee, c3, knee1 = q[0], q[1], q[2], q[3], q[7]
+        c1, hip, knee = q[K.PT_STANCE_FOOT], q[K.PT_HIP], q[K.PT_SWING_KNEE]
+        c3, knee1 = q[K.PT_SWING_FOOT], q[K.PT_STANCE_KNEE]
         col = "tab:blue" if data["phase"][i] == 0 else "tab:gray"
         ax.plot([c1[0], knee1[0], hip[0]], [c1[1], knee1[1], hip[1]], color="k", lw=1.0)
         ax.plot([hip[0], knee[0], c3[0]], [hip[1], knee[1], c3[1]], color=col, lw=1.0)

@@ -61,8 +61,8 @@ def heel_strike_core(th, dth, p):
     dqp = dq - SM.matvec(MinvJT, lam)
     dE = 0.5 * SM.dot(dqp, SM.matvec(Mb, dqp)) - 0.5 * SM.dot(dq, SM.matvec(Mb, dq))
     out = np.empty(2)
-    out[0] = dqp[5]
-    out[1] = dqp[2]
+    out[0] = dqp[K.Q_TH2]  # the legs swap (eq. 15): the landing leg is the new stance leg
+    out[1] = dqp[K.Q_TH1]
     return out, dE, lam
 
 
