@@ -212,11 +212,13 @@ def _gait_map_inputs(args):
     from semifoot_gen.controllers import UVPDW
 
     problems = A.output_file_problems(args.out, (".npz",))
-    R = _gather(problems, parse_range, args.R, "R")
+    R = _gather(problems, parse_range, args.R, "R") if args.R is not None else None
     phi = _gather(problems, parse_range, args.phi, "phi")
     notes = []
     params = _gather(problems, build_params, args.model, args.params, args.sets, fixed=("R",),
                      swept={"R": R} if R is not None else None, notes=notes)
+    if R is None and args.R is None and params is not None:
+        R = np.linspace(0.0, 0.9 * _R_max(params), 10)
     if phi is not None:
         for ph in dict.fromkeys((float(phi.min()), float(phi.max()))):
             _gather(problems, lambda v: UVPDW(phi=v), ph)

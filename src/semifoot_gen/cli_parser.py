@@ -45,7 +45,8 @@ def _add_compute(sub, fmt, cmds):
                        "phi [rad]: gait exists, max |Floquet multiplier|, speed [m/s], |Delta E_hs| per step [J].",
                        epilog=UNITS, formatter_class=fmt)
     _add_param_args(p)
-    p.add_argument("--R", metavar="RANGE", default="0:0.9:10", help="foot radii [m]; default 0:0.9:10")
+    p.add_argument("--R", metavar="RANGE", help="foot radii [m]; default 10 radii from 0 to 0.9 x the model's largest R "
+                   "(compass: 0:0.9:10 for l = 1 m; kneed: 0:0.45:10)")
     p.add_argument("--phi", metavar="RANGE", default="0.005:0.03:6", help="virtual slopes [rad], in (0, pi/4); default 0.005:0.03:6")
     p.add_argument("-o", "--out", type=Path, required=True, help="output .npz")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
