@@ -32,8 +32,10 @@ import semifoot_gen as s
 from semifoot_gen import CompassParams, KneedParams, UVPDW, find_gait
 t1 = time.perf_counter()
 import semifoot_gen.models.compass
+semifoot_gen.models.compass.MODEL.funcs
 t2 = time.perf_counter()
 import semifoot_gen.models.kneed
+semifoot_gen.models.kneed.MODEL.funcs
 t3 = time.perf_counter()
 g = find_gait(CompassParams(R=0.3), UVPDW(phi=0.02))
 t4 = time.perf_counter()

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
+import threading
 from types import ModuleType
 from typing import Callable
 
+import numba as nb
 import numpy as np
 
 from semifoot_gen.errors import CapabilityError
+from semifoot_gen.hybrid import layout as L
+
+FLOW_SIGS = (L.RHS_SIG, L.GUARD_SIG, L.CHECK_SIG, L.RESET_SIG, L.SECTION_SIG, L.SECTION_SIG, L.OUTPUT_SIG)
+_COMPILE = threading.Lock()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,7 +36,9 @@ class HybridModel:
     kernels         the generated kernel module (with its layouts: P_*, X_*, PT_*, names, units)
     modes           names of the modes of the cycle, in index order
     events          name of each mode's event (its reset)
-    funcs           (rhs, guard, check, reset, to_full, to_section, output) cfuncs (hybrid/layout.py)
+    flow            the plain functions (rhs, guard, check, reset, to_full, to_section, output) with the
+                    signatures of hybrid/layout.py; compiled to numba cfuncs (``funcs``) on first
+                    use, so a registered model that is never used costs no compilation
     n_section       dimension of the Poincaré section
     n_aux           width of the reset's aux record (aux[0] = Delta E [J])
     statuses        engine status -> name (hybrid/layout.py), beyond "walked"
@@ -52,7 +60,7 @@ class HybridModel:
     kernels: ModuleType
     modes: tuple
     events: tuple
-    funcs: tuple
+    flow: tuple
     n_section: int
     n_aux: int
     statuses: dict
@@ -67,6 +75,14 @@ class HybridModel:
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
     capabilities: dict = dataclasses.field(default_factory=dict)
     description: str = ""
+
+    @property
+    def funcs(self) -> tuple:
+        """The seven compiled cfuncs of ``flow`` (numba caches them on disk)."""
+        with _COMPILE:
+            if "_funcs" not in self.__dict__:
+                self.__dict__["_funcs"] = tuple(nb.cfunc(sig, cache=True)(f) for sig, f in zip(FLOW_SIGS, self.flow))
+        return self.__dict__["_funcs"]
 
     @property
     def n_state(self) -> int:

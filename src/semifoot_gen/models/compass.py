@@ -75,17 +75,14 @@ def accel(y, p, c, dy):
     return 0
 
 
-@nb.cfunc(L.RHS_SIG, cache=True)
 def rhs(mode, t, y, p, c, dy):
     return accel(y, p, c, dy)
 
 
-@nb.cfunc(L.GUARD_SIG, cache=True)
 def guard(mode, t, y, p, c):
     return 2.0 * p[K.P_GAMMA] - y[TH1] - y[TH2]
 
 
-@nb.cfunc(L.CHECK_SIG, cache=True)
 def check(mode, t, y, p, c):
     gam = p[K.P_GAMMA]
     if abs(y[TH1] - gam) >= HALF_PI or abs(y[TH2] - gam) >= HALF_PI:
@@ -93,7 +90,6 @@ def check(mode, t, y, p, c):
     return 1 if y[TH1] - y[TH2] > 2.0 * c[L.C_MIN_ALPHA] else 0
 
 
-@nb.cfunc(L.RESET_SIG, cache=True)
 def reset(mode, t, y, p, c, y_new, aux):
     if mode == L.ENTRY:
         SM.put(y_new, 0, y)
@@ -110,7 +106,6 @@ def reset(mode, t, y, p, c, y_new, aux):
     return 0 | L.STEP_END
 
 
-@nb.cfunc(L.SECTION_SIG, cache=True)
 def to_full(x, p, y):
     y[TH1] = x[0]
     y[TH2] = 2.0 * p[K.P_GAMMA] - x[0]
@@ -119,7 +114,6 @@ def to_full(x, p, y):
     return 0
 
 
-@nb.cfunc(L.SECTION_SIG, cache=True)
 def to_section(y, p, x):
     x[0] = y[TH1]
     x[1] = y[W1]
@@ -127,7 +121,6 @@ def to_section(y, p, x):
     return 0
 
 
-@nb.cfunc(L.OUTPUT_SIG, cache=True)
 def output(mode, t, y, p, c, out):
     th = y[TH1 : TH2 + 1]
     out[L.OUT_U] = hip_torque(y, p, c)
@@ -175,7 +168,7 @@ MODEL = HybridModel(
     kernels=K,
     modes=("stance",),
     events=("heel_strike",),
-    funcs=(rhs, guard, check, reset, to_full, to_section, output),
+    flow=(rhs, guard, check, reset, to_full, to_section, output),
     n_section=3,
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + 0: "no_heel_strike",

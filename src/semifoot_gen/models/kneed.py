@@ -122,19 +122,16 @@ def accel(mode, y, p, c, dy):
     return 0
 
 
-@nb.cfunc(L.RHS_SIG, cache=True)
 def rhs(mode, t, y, p, c, dy):
     return accel(mode, y, p, c, dy)
 
 
-@nb.cfunc(L.GUARD_SIG, cache=True)
 def guard(mode, t, y, p, c):
     if mode == FREE:
         return y[TH3] - y[TH2]
     return 2.0 * p[K.P_GAMMA] - y[TH1] - y[TH2]
 
 
-@nb.cfunc(L.CHECK_SIG, cache=True)
 def check(mode, t, y, p, c):
     gam = p[K.P_GAMMA]
     if abs(y[TH1] - gam) >= HALF_PI or abs(y[TH2] - gam) >= HALF_PI or abs(y[TH3] - gam) >= HALF_PI:
@@ -165,7 +162,6 @@ def _next_free(y, p, c):
     return FREE | L.INSTANT if dy[W3] - dy[W2] < 0.0 else FREE
 
 
-@nb.cfunc(L.RESET_SIG, cache=True)
 def reset(mode, t, y, p, c, y_new, aux):
     if mode == L.ENTRY:
         SM.put(y_new, 0, y)
@@ -193,7 +189,6 @@ def reset(mode, t, y, p, c, y_new, aux):
     return nxt if nxt < 0 else nxt | L.STEP_END
 
 
-@nb.cfunc(L.SECTION_SIG, cache=True)
 def to_full(x, p, y):
     th2 = 2.0 * p[K.P_GAMMA] - x[0]
     y[TH1], y[TH2], y[TH3] = x[0], th2, th2
@@ -201,7 +196,6 @@ def to_full(x, p, y):
     return 0
 
 
-@nb.cfunc(L.SECTION_SIG, cache=True)
 def to_section(y, p, x):
     x[0] = y[TH1]
     x[1] = y[W1]
@@ -209,7 +203,6 @@ def to_section(y, p, x):
     return 0
 
 
-@nb.cfunc(L.OUTPUT_SIG, cache=True)
 def output(mode, t, y, p, c, out):
     th = y[TH1 : TH3 + 1]
     out[L.OUT_U] = hip_torque(y, p, c)
@@ -263,7 +256,7 @@ MODEL = HybridModel(
     kernels=K,
     modes=("free_knee", "locked_knee"),
     events=("knee_strike", "heel_strike"),
-    funcs=(rhs, guard, check, reset, to_full, to_section, output),
+    flow=(rhs, guard, check, reset, to_full, to_section, output),
     n_section=3,
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit",
