@@ -14,7 +14,8 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "semifoot_gen.errors": ["CapabilityError", "InputError", "KernelManifestError", "ParameterError", "WalkingError"],
+    "semifoot_gen.errors": ["CapabilityError", "InputError", "InputTypeError", "KernelManifestError", "ParameterError",
+                            "WalkingError"],
     "semifoot_gen.params": ["CompassParams"],
     "semifoot_gen.kneed_params": ["KneedParams"],
     "semifoot_gen.models.registry": ["model_of", "models"],

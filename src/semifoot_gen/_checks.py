@@ -80,6 +80,15 @@ def angles(x, name: str, lo: float, hi: float, lo_open=False, hi_open=True):
     return arr
 
 
+def leg_angles(theta, gamma: float, name: str = "theta"):
+    """Leg angles [rad] of one state, each inside (gamma - pi/2, gamma + pi/2): a leg above the slope line.
+
+    InputError naming ``name``, the index and the interval otherwise (e.g. theta = 10 rad, a wound-up angle).
+    """
+    half = 0.5 * np.pi
+    return angles(theta, name, float(gamma) - half, float(gamma) + half, lo_open=True, hi_open=True)
+
+
 GiB = 2.0**30
 MEMORY_FRACTION = 0.5  # a grid may use at most this share of the memory available now
 

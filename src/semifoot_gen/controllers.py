@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from semifoot_gen.errors import ParameterError
+from semifoot_gen.errors import InputTypeError, ParameterError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.params import validate
 
@@ -115,6 +115,6 @@ CONTROLLERS = (Passive, UVPDW, ConstantTorque)
 
 def controller_vector(controller, params, min_alpha: float) -> np.ndarray:
     if type(controller) not in CONTROLLERS:
-        raise TypeError(f"controller must be Passive() or UVPDW(phi=...); got {controller!r}")
+        raise InputTypeError(f"controller must be Passive() or UVPDW(phi=...); got {controller!r}")
     controller.check(params)
     return controller.vector(params, min_alpha)

@@ -13,6 +13,11 @@ class InputError(ValueError):
     """A state, angle or grid argument of the wrong shape, or not finite."""
 
 
+class InputTypeError(InputError, TypeError):
+    """An argument of the wrong type (a non-controller as controller, parameters of another model); both a
+    ValueError (like every bad input) and a TypeError."""
+
+
 class KernelManifestError(RuntimeError):
     """The generated kernels do not match their manifest or the derive sources."""
 

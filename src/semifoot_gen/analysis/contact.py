@@ -8,9 +8,10 @@ from typing import NamedTuple
 import numpy as np
 
 from semifoot_gen.analysis.engine import prepare
+from semifoot_gen.analysis.gait import Gait
 from semifoot_gen.analysis.simulate import Trajectory, simulate
 from semifoot_gen.controllers import ConstantTorque
-from semifoot_gen.errors import InputError
+from semifoot_gen.errors import InputError, InputTypeError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid.loop import rates
 from semifoot_gen.models.registry import model_of
@@ -66,6 +67,8 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     """
     from semifoot_gen._kernels import compass as KC
 
+    if not isinstance(gait, Gait):
+        raise InputTypeError(f"contact_check needs a Gait (from find_gait); got {type(gait).__name__}")
     if not gait.converged:
         raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
     model = model_of(params)

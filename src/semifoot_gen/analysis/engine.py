@@ -14,7 +14,7 @@ import numpy as np
 
 from semifoot_gen import _checks
 from semifoot_gen.controllers import controller_vector
-from semifoot_gen.errors import InputError, ParameterError
+from semifoot_gen.errors import InputError, InputTypeError, ParameterError
 from semifoot_gen.models.registry import model_of
 
 MAX_STEPS_PER_PHASE = 200_000  # integrator steps in one phase before the run stops with "step_limit"
@@ -64,7 +64,7 @@ def prepare(params, controller, *, impact_params=None, t_max=10.0, rtol=1e-10, a
     model = model_of(params)
     ip = params if impact_params is None else impact_params
     if type(ip) is not model.params_class:
-        raise TypeError(f"impact_params must be {model.params_class.__name__} like params; got {type(ip).__name__}")
+        raise InputTypeError(f"impact_params must be {model.params_class.__name__} like params; got {type(ip).__name__}")
     problems = [] if model.walk_problems is None else model.walk_problems(params)
     if impact_params is not None and model.walk_problems is not None:
         problems += [f"impact_params: {q}" for q in model.walk_problems(ip)]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from numbers import Integral, Real
 
 import numpy as np
@@ -96,12 +97,26 @@ def failed_gait(model, state, status, reason, residual=math.inf, iterations=0) -
                 float(residual), False, status, reason=reason, iterations=int(iterations), model=model.name)
 
 
-class Solver:
-    """The compiled Newton solver bound to one validated engine and one set of Newton options."""
+class PointTimeout(Exception):
+    """Internal: the point's wall-clock limit passed (find_gait turns it into a gait with status "timeout")."""
 
-    def __init__(self, eng, tol, max_iter, fd_step, scheme, halvings):
+
+class Solver:
+    """The compiled Newton solver bound to one validated engine and one set of Newton options.
+
+    ``deadline``: a ``time.monotonic()`` value [s]; each Newton attempt or
+    walk first checks it and raises :class:`PointTimeout` past it.
+    """
+
+    def __init__(self, eng, tol, max_iter, fd_step, scheme, halvings, deadline=math.inf):
         self.eng, self.model = eng, eng.model
         self.tol, self.max_iter, self.fd, self.scheme, self.halvings = tol, max_iter, fd_step, scheme, halvings
+        self.deadline = deadline
+
+    def tick(self) -> None:
+        """Raise PointTimeout once the deadline has passed (checked between compiled calls)."""
+        if time.monotonic() > self.deadline:
+            raise PointTimeout()
 
     def _args(self):
         m = self.model
@@ -115,6 +130,7 @@ class Solver:
 
     def settle(self, x0, steps) -> np.ndarray:
         """The section point after walking up to ``steps`` steps from x0 (x0 if not one step was walked)."""
+        self.tick()
         e = self.eng
         y0 = self.full(x0)
         status, k, T, Y, MS, EV = walk(*e.funcs, y0, e.p, e.c, int(steps), e.opts, self.model.n_aux, False)
@@ -132,12 +148,14 @@ class Solver:
 
     def newton_only(self, x0):
         """(converged, x): Newton alone, no multipliers or metrics (continuation steps)."""
+        self.tick()
         e, m = self.eng, self.model
         outcome, wst, x, res, its = NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts,
                                              m.n_state, m.n_aux, self.tol, self.max_iter, self.fd, self.scheme, self.halvings)
         return outcome == NW.CONVERGED, x
 
     def solve(self, x0, found_by="") -> Gait:
+        self.tick()
         e, m = self.eng, self.model
         outcome, wst, x, res, its = NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts,
                                              m.n_state, m.n_aux, self.tol, self.max_iter, self.fd, self.scheme, self.halvings)
@@ -177,21 +195,43 @@ def newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings) ->
             out.append(f"{name}={v!r} must be an integer in [{lo}, 10000]")
     if isinstance(fd_step, bool) or not (isinstance(fd_step, Real) and 0 < fd_step < 0.1):
         out.append(f"fd_step={fd_step!r} must be a number in (0, 0.1) (relative finite-difference step)")
-    if jacobian not in SCHEMES:
+    if not isinstance(jacobian, str) or jacobian not in SCHEMES:
         out.append(f"jacobian={jacobian!r} must be one of {sorted(SCHEMES)}")
+    return out
+
+
+def timeout_problems(point_timeout, deadline) -> list[str]:
+    out = []
+    if point_timeout is not None and (isinstance(point_timeout, bool) or not (
+            isinstance(point_timeout, Real) and point_timeout > 0 and not math.isnan(point_timeout))):
+        out.append(f"point_timeout={point_timeout!r} must be None or a number of seconds > 0 (inf: no limit)")
+    if isinstance(deadline, bool) or not (isinstance(deadline, Real) and not math.isnan(deadline)):
+        out.append(f"deadline={deadline!r} must be a time.monotonic() value [s]")
     return out
 
 
 def solver(params, controller, *, impact_params=None, tol=1e-11, max_iter=40, fd_step=1e-6, rtol=1e-12, atol=1e-13,
            min_alpha=0.01, t_max=10.0, h_max=0.05, max_steps=MAX_STEPS_PER_PHASE, settle_steps=20,
-           jacobian="forward", halvings=11, model_options=None) -> Solver:
-    """A validated :class:`Solver` (every problem with the options in one InputError)."""
-    eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
-                  min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
+           jacobian="forward", halvings=11, model_options=None, point_timeout=None, deadline=math.inf) -> Solver:
+    """A validated :class:`Solver` (every problem with the options in one InputError).
+
+    The solver stops (PointTimeout) at the earlier of ``deadline`` (a
+    ``time.monotonic()`` value [s]) and ``point_timeout`` [s] from now.
+    """
     problems = newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings)
+    problems += timeout_problems(point_timeout, deadline)
+    try:
+        eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
+                      min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
+    except InputError as exc:  # one error listing the engine's and the search's problems
+        if not problems or isinstance(exc, TypeError):
+            raise
+        raise InputError(f"{exc}; " + "; ".join(problems)) from None
     if problems:
         raise InputError("invalid gait-search options: " + "; ".join(problems))
-    return Solver(eng, float(tol), int(max_iter), float(fd_step), SCHEMES[jacobian], int(halvings))
+    if point_timeout is not None:
+        deadline = min(deadline, time.monotonic() + float(point_timeout))
+    return Solver(eng, float(tol), int(max_iter), float(fd_step), SCHEMES[jacobian], int(halvings), float(deadline))
 
 
 def section_point(slv: Solver, guess, name="guess") -> np.ndarray:
@@ -199,7 +239,7 @@ def section_point(slv: Solver, guess, name="guess") -> np.ndarray:
     m = slv.model
     if isinstance(guess, Gait):
         guess = guess.state
-    arr = np.asarray(guess, dtype=float) if not isinstance(guess, (str, bytes)) else np.array([np.nan])
+    arr = _checks.real_array(guess, name, f" (a state of shape ({m.n_state},) or a section point of shape ({m.n_section},))")
     if arr.ndim != 1 or arr.shape[0] not in (m.n_state, m.n_section):
         raise InputError(f"{name} must be a post-impact state of shape ({m.n_state},) [{', '.join(m.state_names)}] "
                          f"or a section point of shape ({m.n_section},); got shape {arr.shape}")
@@ -210,7 +250,8 @@ def section_point(slv: Solver, guess, name="guess") -> np.ndarray:
 def find_gait(params, controller, guess=None, *, impact_params=None, tol: float = 1e-11, max_iter: int = 40,
               fd_step: float = 1e-6, rtol: float = 1e-12, atol: float = 1e-13, min_alpha: float = 0.01,
               t_max: float = 10.0, h_max: float = 0.05, settle_steps: int = 20, jacobian: str = "forward",
-              halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full", **model_options) -> Gait:
+              halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full",
+              point_timeout: float | None = None, **model_options) -> Gait:
     """The period-1 gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
 
     ``guess``: a post-impact state, a section point or a :class:`Gait`
@@ -222,14 +263,26 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
     and the reason.  ``jacobian`` ("forward" or "central") and ``halvings``
     set Newton's finite-difference scheme and step-halving rule.  Model
     options (kneed: scuff_tol, allow_scuff) are keywords.
+
+    Limits: ``max_steps`` integrator steps per phase (a longer phase fails
+    with status "step_limit"); ``point_timeout`` [s] of wall-clock time for
+    the whole search (None: no limit), checked in Python before each Newton
+    attempt, walk or continuation step: past it the result has status
+    "timeout" (``converged`` False), so a map records the point and carries
+    on.  Every option is checked before any work (one InputError).
     """
     kw = dict(impact_params=impact_params, tol=tol, max_iter=max_iter, fd_step=fd_step, rtol=rtol, atol=atol,
               min_alpha=min_alpha, t_max=t_max, h_max=h_max, max_steps=max_steps, settle_steps=settle_steps,
               jacobian=jacobian, halvings=halvings, model_options=model_options)
-    slv = check_find_options(params, controller, search=search, **kw)
-    if guess is not None:
-        return slv.solve(section_point(slv, guess), "guess")
-    return S.default_search(slv, int(settle_steps), search, kw, solver)
+    slv = check_find_options(params, controller, search=search, point_timeout=point_timeout, **kw)
+    kw["deadline"] = slv.deadline  # every solver of the search shares the point's deadline
+    try:
+        if guess is not None:
+            return slv.solve(section_point(slv, guess), "guess")
+        return S.default_search(slv, int(settle_steps), search, kw, solver)
+    except PointTimeout:
+        return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "timeout",
+                           f"no gait within point_timeout={point_timeout} s (the search was stopped)")
 
 
 def check_find_options(params, controller, *, search="full", **kw) -> Solver:
@@ -237,8 +290,8 @@ def check_find_options(params, controller, *, search="full", **kw) -> Solver:
 
     Keywords other than the solver's are model options.
     """
-    if search not in S.SEARCHES:
-        raise InputError(f"search={search!r} must be one of {SEARCHES}")
+    if not isinstance(search, str) or search not in S.SEARCHES:
+        raise InputError(f"search={search!r} must be one of {S.SEARCHES}")
     if "model_options" not in kw:
         kw = _split(kw)
     return solver(params, controller, **kw)
@@ -265,7 +318,7 @@ def step_map_full(params, controller, state, **kw):
 
 
 _SOLVER_KEYS = {"impact_params", "tol", "max_iter", "rtol", "atol", "min_alpha", "t_max", "h_max", "max_steps",
-                "settle_steps", "jacobian", "halvings"}
+                "settle_steps", "jacobian", "halvings", "point_timeout", "deadline"}
 
 
 def _split(kw) -> dict:

@@ -4,21 +4,26 @@ Each row (one R) is a continuation in phi (or, for a passive walker, in the
 slope gamma); rows run on a pool of threads (the compiled engine releases
 the GIL), ``workers`` = 2 by default, with a tqdm progress bar over points.
 Every point gets a status string; any failure in a point is recorded and the
-sweep carries on.  Unstable gaits are recorded where the family continues
+sweep carries on.  Limits: ``point_timeout`` [s] per point (status
+"timeout"), the find_gait options (``max_steps`` per phase); Ctrl-C stops
+the rows between points (within about a second) and re-raises
+KeyboardInterrupt, and no file is written.  Unstable gaits are recorded where the family continues
 through them (``stable`` is a field, not a filter).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 import numpy as np
 
-from semifoot_gen import _checks
-from semifoot_gen.analysis.continuation import continuation, error_gait
+from semifoot_gen import _checks, outputs
+from semifoot_gen.analysis.continuation import error_gait, set_parameter
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.analysis.engine import check_axis
@@ -28,7 +33,8 @@ from semifoot_gen.models.registry import model_of
 # A map trades the last digits for speed: integration rtol 1e-10 and Newton
 # tolerance 1e-9 (find_gait's own defaults are 1e-12 and 1e-11); the default
 # search stops at the model's guesses (no anchor continuation per point).
-MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10, search="guesses")
+# point_timeout [s] bounds the wall-clock time of one point (status "timeout" past it).
+MAP_FIND_DEFAULTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10, search="guesses", point_timeout=120.0)
 
 FIELDS = ("period", "step_length", "speed", "alpha", "energy_loss", "max_multiplier", "residual", "balance_residual")
 
@@ -36,7 +42,12 @@ FIELDS = ("period", "step_length", "speed", "alpha", "energy_loss", "max_multipl
 # ------------------------------------------------------------------ maps
 @dataclasses.dataclass(frozen=True)
 class GaitMap:
-    """UVPDW (or passive) gaits over R x phi; every array has shape (len(R), len(phi))."""
+    """UVPDW (or passive) gaits over R [m] x phi [rad]; every array has shape (len(R), len(phi)).
+
+    ``provenance``: the record written into saved files (parameters with R
+    swept, the axes R and phi, the options, the controller, the model); not
+    an array, so not in :meth:`as_arrays`.
+    """
 
     R: np.ndarray
     phi: np.ndarray
@@ -53,41 +64,102 @@ class GaitMap:
     residual: np.ndarray
     balance_residual: np.ndarray
     seconds: float = math.nan
+    provenance: dict = dataclasses.field(default=None, compare=False, repr=False)
 
     def as_arrays(self) -> dict:
-        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self) if f.name != "provenance"}
 
     def items(self):
         return self.as_arrays().items()
 
     def save(self, path) -> None:
-        """Write every array to an .npz (labels: R, phi; ``load`` reads it back)."""
-        np.savez_compressed(path, **self.as_arrays())
+        """Write every array and the provenance to an .npz, atomically (outputs.save_npz; ``load`` reads it back)."""
+        meta = self.provenance or outputs.provenance(kind="gait_map", grid={"R": self.R, "phi": self.phi})
+        outputs.save_npz(path, self.as_arrays(), meta)
 
     @classmethod
     def load(cls, path) -> "GaitMap":
+        """A map written by :meth:`save` or ``semifoot gait-map``; optional members may be missing (NaN)."""
         with np.load(path, allow_pickle=False) as z:
-            kw = {f.name: z[f.name] for f in dataclasses.fields(cls)}
-        kw["seconds"] = float(kw["seconds"])
-        return cls(**kw)
+            kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files}
+            meta = json.loads(str(z["provenance"])) if "provenance" in z.files else None
+        missing = [k for k in ("R", "phi", "exists", "status") if k not in kw]
+        if missing:
+            raise InputError(f"{path} is not a gait map: no {', '.join(missing)}")
+        shape = (kw["R"].size, kw["phi"].size)
+        for k in FIELDS:
+            kw.setdefault(k, np.full(shape, np.nan))
+        kw.setdefault("stable", kw["exists"] & (np.nan_to_num(kw["max_multiplier"], nan=np.inf) < 1.0))
+        kw.setdefault("state", np.full(shape + (0,), np.nan))
+        kw["seconds"] = float(kw["seconds"]) if "seconds" in kw else math.nan
+        return cls(**kw, provenance=meta)
 
 
-def _row(params, controller, r, phis, find_kw):
-    """One map row: continuation in phi at foot radius r; never raises."""
+def _row(params, controller, axis, r, values, find_kw, stop):
+    """One map row: continuation along ``axis`` (phi, or gamma for Passive) at foot radius r; never raises.
+
+    ``stop`` (a threading.Event) is checked before each point; once set the row returns what it has.
+    """
     out = []
     last = None
-    p = params.replace(R=float(r))
-    for ph in phis:
+    p_r = params.replace(R=float(r))
+    for v in values:
+        if stop.is_set():
+            break
         try:
-            c = dataclasses.replace(controller, phi=float(ph))
+            p, c = set_parameter(p_r, controller, axis, v)
             g = find_gait(p, c, guess=last, **find_kw) if last is not None else None
             if g is None or not g.converged:
                 g = find_gait(p, c, **find_kw)
         except Exception as exc:  # noqa: BLE001  (a point's failure is data)
-            g = error_gait(model_of(p), exc)
+            g = error_gait(model_of(params), exc)
         out.append(g)
         last = g if g.converged else None
     return out
+
+
+def _check(params, R, phi, controller, workers, find_kw):
+    """(R, phi, controller, axis) validated, with the options checked on the first point."""
+    Rs = np.asarray(_checks.angles(R, "R", 0.0, math.inf, hi_open=False), float)
+    ph = np.asarray(_checks.angles(phi, "phi", 0.0, math.pi / 4, lo_open=True), float)
+    if Rs.ndim != 1 or ph.ndim != 1 or Rs.size == 0 or ph.size == 0:
+        raise InputError(f"R and phi must be non-empty 1-D arrays; got shapes {Rs.shape} and {ph.shape}")
+    if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
+        raise InputError(f"workers={workers!r} must be an integer >= 1")
+    model_of(params)
+    _checks.check_grid_memory(Rs.size * ph.size, 8 * (len(FIELDS) + 16), "the R x phi gait map")
+    check_axis(params, "R", Rs)  # the model's own range of R, before any work
+    ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
+    axis = "gamma" if getattr(ctrl, "name", None) == "passive" else "phi"
+    # options and the controller are checked once here, so a bad keyword is an error, not a map of errors
+    p0, c0 = set_parameter(params.replace(R=float(Rs[0])), ctrl, axis, ph[0]) if dataclasses.is_dataclass(ctrl) \
+        else (params, ctrl)
+    check_find_options(p0, c0, **find_kw)
+    return Rs, ph, ctrl, axis
+
+
+def _run_rows(row, Rs, n_cols, workers, progress):
+    """The rows on a thread pool; Ctrl-C sets the stop event, cancels what has not started and re-raises."""
+    from tqdm import tqdm
+
+    stop = threading.Event()
+    rows = [None] * Rs.size
+    pool = ThreadPoolExecutor(max_workers=workers)
+    try:
+        with tqdm(total=Rs.size * n_cols, desc="gait map", unit="pt", disable=not progress) as bar:
+            futs = {pool.submit(row, r, stop): i for i, r in enumerate(Rs)}
+            pending = set(futs)
+            while pending:
+                done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for f in done:
+                    rows[futs[f]] = f.result()
+                    bar.update(n_cols)
+    except BaseException:
+        stop.set()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+    return rows
 
 
 def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers: int = 2, **find_kw) -> GaitMap:
@@ -96,43 +168,33 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
     With a :class:`Passive` controller the second axis is the slope: the
     point (R[i], phi[j]) uses gamma = phi[j].  Rows run in parallel on
     ``workers`` threads with a progress bar.  Other keywords go to
-    :func:`find_gait` (defaults: ``MAP_FIND_DEFAULTS``).
+    :func:`find_gait` (defaults: ``MAP_FIND_DEFAULTS``, including
+    ``point_timeout`` [s] per point) and are checked before any work
+    (InputError for an unknown or bad one).  Ctrl-C stops within about a
+    second (KeyboardInterrupt is re-raised).  The result's ``provenance``
+    records the parameters, the axes, the options, the controller and the model.
     """
-    from tqdm import tqdm
-
     model = model_of(params)
     find_kw = {**MAP_FIND_DEFAULTS, **find_kw}
-    Rs = np.asarray(_checks.angles(R, "R", 0.0, math.inf, hi_open=False), float)
-    ph = np.asarray(_checks.angles(phi, "phi", 0.0, math.pi / 4, lo_open=True), float)
-    if Rs.ndim != 1 or ph.ndim != 1 or Rs.size == 0 or ph.size == 0:
-        raise InputError(f"R and phi must be non-empty 1-D arrays; got shapes {Rs.shape} and {ph.shape}")
-    if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
-        raise InputError(f"workers={workers!r} must be an integer >= 1")
-    check_axis(params, "R", Rs)  # the model's own range of R, before any work
-    ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
-    base = params
-    # options and the controller are checked once here, so a bad keyword is an error, not a map of errors
-    first = params.replace(R=float(Rs[0]), **({"gamma": float(ph[0])} if ctrl.name == "passive" else {}))
-    check_find_options(first, dataclasses.replace(ctrl, phi=float(ph[0])) if ctrl.name == "uvpdw" else ctrl, **find_kw)
-    if ctrl.name == "passive":
-        # second axis = slope: run rows as continuations in gamma
-        def row(r):
-            fam = continuation(base.replace(R=float(r)), ctrl, "gamma", ph, **find_kw)
-            return list(fam.gaits)
-    else:
-        def row(r):
-            return _row(base, ctrl, r, ph, find_kw)
+    Rs, ph, ctrl, axis = _check(params, R, phi, controller, workers, find_kw)
+
+    def row(r, stop):
+        return _row(params, ctrl, axis, r, ph, find_kw, stop)
 
     t0 = time.perf_counter()
-    rows = [None] * Rs.size
-    with tqdm(total=Rs.size * ph.size, desc="gait map", unit="pt", disable=not progress) as bar:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            futs = {pool.submit(row, r): i for i, r in enumerate(Rs)}
-            for f in as_completed(futs):
-                rows[futs[f]] = f.result()
-                bar.update(ph.size)
+    rows = _run_rows(row, Rs, ph.size, workers, progress)
     secs = time.perf_counter() - t0
-    shape = (Rs.size, ph.size)
+    arr, state, exists, status = _collect(model, rows, (Rs.size, ph.size))
+    stable = exists & (np.nan_to_num(arr["max_multiplier"], nan=np.inf) < 1.0)
+    meta = outputs.provenance(params, kind="gait_map", grid={"R": Rs, "phi": ph}, options={"find_gait": find_kw},
+                              controller=repr(ctrl), model=model.name, second_axis=axis,
+                              note="rows R [m], columns phi [rad] (gamma for Passive)")
+    return GaitMap(Rs, ph, exists, stable, status.astype(str), state, arr["period"], arr["step_length"], arr["speed"],
+                   arr["alpha"], arr["energy_loss"], arr["max_multiplier"], arr["residual"], arr["balance_residual"], secs,
+                   meta)
+
+
+def _collect(model, rows, shape):
     arr = {k: np.full(shape, np.nan) for k in FIELDS}
     state = np.full(shape + (model.n_state,), np.nan)
     exists = np.zeros(shape, bool)
@@ -145,6 +207,4 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
                 state[i, j] = g.state
                 for k in FIELDS:
                     arr[k][i, j] = getattr(g, k)
-    stable = exists & (np.nan_to_num(arr["max_multiplier"], nan=np.inf) < 1.0)
-    return GaitMap(Rs, ph, exists, stable, status.astype(str), state, arr["period"], arr["step_length"], arr["speed"],
-                   arr["alpha"], arr["energy_loss"], arr["max_multiplier"], arr["residual"], arr["balance_residual"], secs)
+    return arr, state, exists, status

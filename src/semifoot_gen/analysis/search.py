@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from semifoot_gen.errors import InputTypeError
+
 SEARCHES = ("full", "guesses")
 FIRST_STEP = 0.25  # fraction of the anchor-to-target path of the first continuation step
 MAX_HALVINGS = 6  # consecutive step halvings before a continuation gives up
@@ -59,7 +61,7 @@ def _from_guesses(slv, settle_steps):
 def blend(a, b, s):
     """The dataclass a + s (b - a), field by field (numeric fields; the others must agree)."""
     if type(a) is not type(b):
-        raise TypeError("blend needs two objects of one class")
+        raise InputTypeError("blend needs two objects of one class")
     vals = {}
     for f in dataclasses.fields(a):
         va, vb = getattr(a, f.name), getattr(b, f.name)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, check_steps, full_state, prepare
-from semifoot_gen.errors import WalkingError
+from semifoot_gen.errors import InputError, WalkingError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid.loop import outputs, walk
 
@@ -175,9 +175,20 @@ def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0
     as ``.result``) unless the run walked every step; ``check=False`` returns
     the trajectory with its status instead.
     """
-    eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
-                  min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
-    n_steps = check_steps(steps)
+    try:
+        n_steps = check_steps(steps)
+        bad_steps = None
+    except InputError as exc:
+        bad_steps = exc
+    try:
+        eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
+                      min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
+    except InputError as exc:  # one error naming the steps too
+        if bad_steps is None or isinstance(exc, TypeError):
+            raise
+        raise InputError(f"{exc}; {bad_steps}") from None
+    if bad_steps is not None:
+        raise bad_steps
     model = eng.model
     y0 = full_state(model, state0)
     status, k, T, Y, MS, EV = walk(*eng.funcs, y0, eng.p, eng.c, n_steps, eng.opts, model.n_aux, bool(record))

@@ -99,6 +99,7 @@ def _state(params, theta, dtheta, what):
     dth, _ = _checks.rows(dtheta, 3, "dtheta")
     if th.shape[0] != 1 or dth.shape[0] != 1:
         raise InputError(f"{what} takes one state: theta and dtheta of shape (3,); got {np.shape(theta)}, {np.shape(dtheta)}")
+    _checks.leg_angles(th[0], params.gamma, "theta")  # every segment above the slope line
     return th[0], dth[0]
 
 

@@ -153,13 +153,15 @@ def heel_strike(params, theta, dtheta) -> HeelStrike:
 
     theta = [theta1-, theta2-] (rad; on level ground usually [alpha, -alpha]),
     dtheta = [dtheta1-, dtheta2-] (rad/s).  The legs swap: the returned
-    angles are [theta2-, theta1-].  Kneed parameters use their locked
+    angles are [theta2-, theta1-]; each angle must lie in (gamma - pi/2,
+    gamma + pi/2) (InputError naming the index).  Kneed parameters use their locked
     two-link model (see :class:`semifoot_gen.KneedParams`).
     """
     th, _ = _checks.rows(theta, 2, "theta")
     dth, _ = _checks.rows(dtheta, 2, "dtheta")
     if th.shape[0] != 1 or dth.shape[0] != 1:
         raise InputError(f"heel_strike takes one state: theta and dtheta of shape (2,); got {np.shape(theta)}, {np.shape(dtheta)}")
+    _checks.leg_angles(th[0], params.gamma, "theta")
     if params.m == 0.0 and params.I == 0.0:
         raise InputError(
             "heel_strike needs massive legs (m > 0 or I > 0): with massless legs (McGeer's synthetic wheel) "

@@ -11,7 +11,7 @@ import importlib
 import pkgutil
 from pathlib import Path
 
-from semifoot_gen.errors import ParameterError
+from semifoot_gen.errors import InputTypeError, ParameterError
 
 _BY_CLASS: dict = {}
 _BY_NAME: dict = {}
@@ -41,7 +41,7 @@ def model_of(params):
         return _BY_CLASS[type(params)]
     except KeyError:
         names = ", ".join(sorted(c.__name__ for c in _BY_CLASS))
-        raise TypeError(f"expected the parameters of a registered model ({names}); got {type(params).__name__}") from None
+        raise InputTypeError(f"expected the parameters of a registered model ({names}); got {type(params).__name__}") from None
 
 
 def model_named(name: str):
