@@ -7,7 +7,7 @@ import types
 
 import numpy as np
 
-from semifoot_gen import claims, printed
+from semifoot_gen import claims, outputs, printed
 from semifoot_gen.params import CompassParams
 
 R5 = np.linspace(0.0, 1.0, 11)
@@ -70,7 +70,8 @@ def test_report_files(tmp_path):
     rep = claims.run_all(quick=True, progress=False,
                          only=["sigma2_zero_on_lines", "mcgeer_wheel", "sigma1_monotone_in_R"])
     md, js = claims.write_report(rep, tmp_path)
-    data = json.loads(js.read_text())
+    data, meta = outputs.load_json(js)
+    assert meta["kind"] == "claims" and "numpy" in meta["toolchain"]
     assert [c["id"] for c in data] == ["sigma1_monotone_in_R", "sigma2_zero_on_lines", "mcgeer_wheel"]
     for c in data:
         assert set(c) >= {"id", "statement", "verdict", "check", "evidence", "inputs"}

@@ -139,7 +139,10 @@ def test_paper_quick(tmp_path, capsys):
     for name in ("README.md", "claims.md", "claims.json", "figures/fig6a.png", "figures/fig6a.pdf",
                  "figures/fig6b.png", "figures/fig6b.pdf", "data/fig6_singular_values.npz"):
         assert (o / name).is_file(), name
-    js = json.loads((o / "claims.json").read_text())
+    js, js_meta = outputs.load_json(o / "claims.json")
+    assert js_meta["options"]["quick"] is True
+    assert all(c.get("quick_grid") for c in js)  # every quick verdict says it comes from the coarse grid
+    assert "quick grid" in (o / "claims.md").read_text() and "--quick grids" in (o / "README.md").read_text()
     assert {c["id"] for c in js} >= {"sigma1_monotone_in_R", "sigma2_zero_on_lines", "sigma1_equals_2N",
                                      "zero_dissipation_condition", "mcgeer_wheel", "closed_forms_match_printed"}
     for c in js:

@@ -34,8 +34,8 @@ def reproduce(out, quick=False, progress=True) -> Path:
         R, al = np.linspace(0, 1, 201), np.linspace(0, 0.6, 121)
     d6 = figures.fig6_data(params, R, al)
     outputs.save_npz(out / "data" / "fig6_singular_values.npz", d6,
-                     {"params": outputs.params_record(params), "toolchain": tc, "kind": "fig6",
-                      "note": "sigma1, sigma2 [kg m^2] of N (eq. 20); rows R [m], columns alpha [rad]"})
+                     outputs.provenance(params, kind="fig6", grid={"R": R, "alpha": al}, options={"quick": bool(quick)},
+                                        note="sigma1, sigma2 [kg m^2] of N (eq. 20); rows R [m], columns alpha [rad]"))
     made.append(("data/fig6_singular_values.npz", "sigma1, sigma2 over R x alpha (Fig. 6), minimising R per alpha"))
     for f in figures.plot_fig6(d6, out / "figures", params):
         made.append((str(f.relative_to(out)), _describe(f.name)))
@@ -44,7 +44,8 @@ def reproduce(out, quick=False, progress=True) -> Path:
     Rg = np.linspace(0.1, 0.5, 3) if quick else np.round(np.arange(0.0, 0.801, 0.02), 10)
     fam = figures.gait_family_data(params, 0.015, Rg, progress=progress)
     outputs.save_npz(out / "data" / "uvpdw_gaits_vs_R.npz", fam,
-                     {"params": outputs.params_record(params), "toolchain": tc, "kind": "uvpdw_gait_family", "phi": 0.015})
+                     outputs.provenance(params, kind="uvpdw_gait_family", grid={"R": Rg}, options={"quick": bool(quick)},
+                                        controller="UVPDW(phi=0.015)", phi=0.015))
     made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
     for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
         made.append((str(f.relative_to(out)), _describe(f.name)))
@@ -53,7 +54,8 @@ def reproduce(out, quick=False, progress=True) -> Path:
         pk = params.replace(R=float(fam["R"][k]))
         traj = figures.gait_trajectory_data(pk, 0.015, fam["state"][k])
         outputs.save_npz(out / "data" / "uvpdw_trajectory.npz", traj,
-                         {"params": outputs.params_record(pk), "toolchain": tc, "kind": "uvpdw_trajectory", "phi": 0.015})
+                         outputs.provenance(pk, kind="uvpdw_trajectory", options={"quick": bool(quick)},
+                                            controller="UVPDW(phi=0.015)", phi=0.015))
         made.append(("data/uvpdw_trajectory.npz", f"four steps of the UVPDW gait at R = {pk.R:g} m"))
         for f in figures.plot_stick(traj, out / "figures" / "gait_stick") + figures.plot_phase(traj, out / "figures" / "gait_phase"):
             made.append((str(f.relative_to(out)), _describe(f.name)))
@@ -67,7 +69,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 
     index = out / "README.md"
-    index.write_text(_index(report, made, tc, quick))
+    outputs.save_text(index, _index(report, made, tc, quick))
     if progress:
         print(f"paper: {len(made)} files in {time.perf_counter() - t0:.1f} s; {claims.summary_line(report)}")
     return index
@@ -101,7 +103,8 @@ def _index(report, made, tc, quick) -> str:
              "## Claims", "", f"{claims.summary_line(report)}; details in [claims.md](claims.md).", "",
              "| claim | verdict | summary |", "|---|---|---|"]
     for c in report["claims"]:
-        lines.append(f"| {c['id']} | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
+        lines.append(f"| {c['id']} | **{c['verdict']}**{' (quick grid)' if c.get('quick_grid') else ''} | "
+                     f"{c['evidence'].get('summary', '')} |")
     lines += ["", "## Files", "", "| file | what |", "|---|---|"]
     lines += [f"| [{f}]({f}) | {d} |" for f, d in made]
     return "\n".join(lines) + "\n"

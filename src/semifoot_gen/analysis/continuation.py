@@ -16,12 +16,14 @@ import numpy as np
 
 from semifoot_gen import _checks
 from semifoot_gen.analysis.gait import Gait, check_find_options, failed_gait, find_gait
-from semifoot_gen.errors import InputError
+from semifoot_gen.errors import InputError, InputTypeError
 from semifoot_gen.models.registry import model_of
 
 
 def set_parameter(params, controller, name, value):
     """(params, controller) with the field ``name`` of either (e.g. 'R', 'gamma', 'm_H', 'phi') set to value."""
+    if not isinstance(name, str):
+        raise InputTypeError(f"the continuation parameter must be a field name (str); got {name!r}")
     if name in params.as_dict():
         return params.replace(**{name: float(value)}), controller
     fields = [f.name for f in dataclasses.fields(controller)]
@@ -71,7 +73,9 @@ def continuation(params, controller, parameter: str, values, guess=None, progres
     """
     from tqdm import tqdm
 
-    vals = np.asarray(_checks.angles(values, parameter, -math.inf, math.inf), float)
+    model_of(params)
+    set_parameter(params, controller, parameter, 0.0) if not isinstance(parameter, str) else None
+    vals = np.asarray(_checks.angles(values, str(parameter), -math.inf, math.inf), float)
     if vals.ndim != 1 or vals.size == 0:
         raise InputError(f"{parameter} values must be a non-empty 1-D array; got shape {vals.shape}")
     p0, c0 = set_parameter(params, controller, parameter, vals[0])

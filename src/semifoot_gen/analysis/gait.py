@@ -98,24 +98,26 @@ def failed_gait(model, state, status, reason, residual=math.inf, iterations=0) -
 
 
 class PointTimeout(Exception):
-    """Internal: the point's wall-clock limit passed (find_gait turns it into a gait with status "timeout")."""
+    """Internal: the point's wall-clock limit passed or its stop event was set (find_gait returns a failed gait)."""
 
 
 class Solver:
     """The compiled Newton solver bound to one validated engine and one set of Newton options.
 
-    ``deadline``: a ``time.monotonic()`` value [s]; each Newton attempt or
-    walk first checks it and raises :class:`PointTimeout` past it.
+    ``deadline``: a ``time.monotonic()`` value [s]; ``stop``: None or an
+    object with ``is_set()`` (threading.Event).  Each Newton attempt or walk
+    first checks both and raises :class:`PointTimeout` past the deadline or
+    once stop is set.
     """
 
-    def __init__(self, eng, tol, max_iter, fd_step, scheme, halvings, deadline=math.inf):
+    def __init__(self, eng, tol, max_iter, fd_step, scheme, halvings, deadline=math.inf, stop=None):
         self.eng, self.model = eng, eng.model
         self.tol, self.max_iter, self.fd, self.scheme, self.halvings = tol, max_iter, fd_step, scheme, halvings
-        self.deadline = deadline
+        self.deadline, self.stop = deadline, stop
 
     def tick(self) -> None:
-        """Raise PointTimeout once the deadline has passed (checked between compiled calls)."""
-        if time.monotonic() > self.deadline:
+        """Raise PointTimeout once the deadline has passed or stop is set (checked between compiled calls)."""
+        if time.monotonic() > self.deadline or (self.stop is not None and self.stop.is_set()):
             raise PointTimeout()
 
     def _args(self):
@@ -200,8 +202,9 @@ def newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings) ->
     return out
 
 
-def timeout_problems(point_timeout, deadline) -> list[str]:
-    out = []
+def timeout_problems(point_timeout, deadline, stop) -> list[str]:
+    out = [] if stop is None or callable(getattr(stop, "is_set", None)) else [
+        f"stop={stop!r} must be None or a threading.Event"]
     if point_timeout is not None and (isinstance(point_timeout, bool) or not (
             isinstance(point_timeout, Real) and point_timeout > 0 and not math.isnan(point_timeout))):
         out.append(f"point_timeout={point_timeout!r} must be None or a number of seconds > 0 (inf: no limit)")
@@ -212,14 +215,15 @@ def timeout_problems(point_timeout, deadline) -> list[str]:
 
 def solver(params, controller, *, impact_params=None, tol=1e-11, max_iter=40, fd_step=1e-6, rtol=1e-12, atol=1e-13,
            min_alpha=0.01, t_max=10.0, h_max=0.05, max_steps=MAX_STEPS_PER_PHASE, settle_steps=20,
-           jacobian="forward", halvings=11, model_options=None, point_timeout=None, deadline=math.inf) -> Solver:
+           jacobian="forward", halvings=11, model_options=None, point_timeout=None, deadline=math.inf, stop=None) -> Solver:
     """A validated :class:`Solver` (every problem with the options in one InputError).
 
     The solver stops (PointTimeout) at the earlier of ``deadline`` (a
-    ``time.monotonic()`` value [s]) and ``point_timeout`` [s] from now.
+    ``time.monotonic()`` value [s]) and ``point_timeout`` [s] from now, or
+    once ``stop`` (a threading.Event) is set.
     """
     problems = newton_problems(tol, max_iter, fd_step, settle_steps, jacobian, halvings)
-    problems += timeout_problems(point_timeout, deadline)
+    problems += timeout_problems(point_timeout, deadline, stop)
     try:
         eng = prepare(params, controller, impact_params=impact_params, t_max=t_max, rtol=rtol, atol=atol, h_max=h_max,
                       min_alpha=min_alpha, max_steps=max_steps, model_options=model_options)
@@ -231,7 +235,7 @@ def solver(params, controller, *, impact_params=None, tol=1e-11, max_iter=40, fd
         raise InputError("invalid gait-search options: " + "; ".join(problems))
     if point_timeout is not None:
         deadline = min(deadline, time.monotonic() + float(point_timeout))
-    return Solver(eng, float(tol), int(max_iter), float(fd_step), SCHEMES[jacobian], int(halvings), float(deadline))
+    return Solver(eng, float(tol), int(max_iter), float(fd_step), SCHEMES[jacobian], int(halvings), float(deadline), stop)
 
 
 def section_point(slv: Solver, guess, name="guess") -> np.ndarray:
@@ -251,7 +255,7 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
               fd_step: float = 1e-6, rtol: float = 1e-12, atol: float = 1e-13, min_alpha: float = 0.01,
               t_max: float = 10.0, h_max: float = 0.05, settle_steps: int = 20, jacobian: str = "forward",
               halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full",
-              point_timeout: float | None = None, **model_options) -> Gait:
+              point_timeout: float | None = None, stop=None, **model_options) -> Gait:
     """The period-1 gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
 
     ``guess``: a post-impact state, a section point or a :class:`Gait`
@@ -269,18 +273,22 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
     the whole search (None: no limit), checked in Python before each Newton
     attempt, walk or continuation step: past it the result has status
     "timeout" (``converged`` False), so a map records the point and carries
-    on.  Every option is checked before any work (one InputError).
+    on.  ``stop`` (a threading.Event, checked at the same places) ends the
+    search early with status "stopped" (gait_map's Ctrl-C).  Every option
+    is checked before any work (one InputError).
     """
     kw = dict(impact_params=impact_params, tol=tol, max_iter=max_iter, fd_step=fd_step, rtol=rtol, atol=atol,
               min_alpha=min_alpha, t_max=t_max, h_max=h_max, max_steps=max_steps, settle_steps=settle_steps,
               jacobian=jacobian, halvings=halvings, model_options=model_options)
-    slv = check_find_options(params, controller, search=search, point_timeout=point_timeout, **kw)
-    kw["deadline"] = slv.deadline  # every solver of the search shares the point's deadline
+    slv = check_find_options(params, controller, search=search, point_timeout=point_timeout, stop=stop, **kw)
+    kw.update(deadline=slv.deadline, stop=stop)  # every solver of the search shares the point's deadline
     try:
         if guess is not None:
             return slv.solve(section_point(slv, guess), "guess")
         return S.default_search(slv, int(settle_steps), search, kw, solver)
     except PointTimeout:
+        if stop is not None and stop.is_set():
+            return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "stopped", "the search was stopped")
         return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "timeout",
                            f"no gait within point_timeout={point_timeout} s (the search was stopped)")
 
@@ -318,7 +326,7 @@ def step_map_full(params, controller, state, **kw):
 
 
 _SOLVER_KEYS = {"impact_params", "tol", "max_iter", "rtol", "atol", "min_alpha", "t_max", "h_max", "max_steps",
-                "settle_steps", "jacobian", "halvings", "point_timeout", "deadline"}
+                "settle_steps", "jacobian", "halvings", "point_timeout", "deadline", "stop"}
 
 
 def _split(kw) -> dict:

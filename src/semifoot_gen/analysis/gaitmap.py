@@ -81,7 +81,7 @@ class GaitMap:
     def load(cls, path) -> "GaitMap":
         """A map written by :meth:`save` or ``semifoot gait-map``; optional members may be missing (NaN)."""
         with np.load(path, allow_pickle=False) as z:
-            kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files}
+            kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files and f.name != "provenance"}
             meta = json.loads(str(z["provenance"])) if "provenance" in z.files else None
         missing = [k for k in ("R", "phi", "exists", "status") if k not in kw]
         if missing:
@@ -108,9 +108,9 @@ def _row(params, controller, axis, r, values, find_kw, stop):
             break
         try:
             p, c = set_parameter(p_r, controller, axis, v)
-            g = find_gait(p, c, guess=last, **find_kw) if last is not None else None
-            if g is None or not g.converged:
-                g = find_gait(p, c, **find_kw)
+            g = find_gait(p, c, guess=last, stop=stop, **find_kw) if last is not None else None
+            if (g is None or not g.converged) and not stop.is_set():
+                g = find_gait(p, c, stop=stop, **find_kw)
         except Exception as exc:  # noqa: BLE001  (a point's failure is data)
             g = error_gait(model_of(params), exc)
         out.append(g)
@@ -127,6 +127,8 @@ def _check(params, R, phi, controller, workers, find_kw):
     if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
         raise InputError(f"workers={workers!r} must be an integer >= 1")
     model_of(params)
+    if "stop" in find_kw:
+        raise InputError("stop= is gait_map's own (Ctrl-C); it cannot be given in the find_gait options")
     _checks.check_grid_memory(Rs.size * ph.size, 8 * (len(FIELDS) + 16), "the R x phi gait map")
     check_axis(params, "R", Rs)  # the model's own range of R, before any work
     ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller

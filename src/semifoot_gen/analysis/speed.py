@@ -26,7 +26,7 @@ import numpy as np
 import math
 
 from semifoot_gen import _checks
-from semifoot_gen.analysis.gait import find_gait
+from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.analysis.engine import check_axis
 from semifoot_gen.errors import InputError
 
@@ -118,8 +118,13 @@ def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find
     R = np.asarray(_checks.angles(R_values, "R", 0.0, math.inf, hi_open=False), float)
     if R.ndim != 1 or R.size == 0:
         raise InputError(f"R_values must be a non-empty 1-D array; got shape {R.shape}")
-    check_axis(params, "R", R)  # the model's own range of R, before any work
-    p0 = params.replace(R=float(R_ref))
+    ref = _checks.angles(R_ref, "R_ref", 0.0, math.inf, hi_open=False)
+    if ref.ndim != 0:
+        raise InputError(f"R_ref must be one number [m]; got shape {ref.shape}")
+    R_ref = float(ref)
+    check_axis(params, "R", np.append(R, R_ref))  # the model's own range of R, before any work
+    check_find_options(params.replace(R=R_ref), controller, **find_kw)
+    p0 = params.replace(R=R_ref)
     base = find_gait(p0, controller, **find_kw)
     if not base.converged:
         raise InputError(f"no base gait at R = R_ref = {R_ref} for {controller.describe()}: {base.reason}")

@@ -8,9 +8,12 @@ verdict follows from those numbers alone (``holds``, ``qualified`` or
 the verdict moves: the tests do exactly that.
 
 :func:`run_all` runs every check on the report's default inputs;
-:func:`write_report` writes ``claims.json`` (a list of objects with ``id``,
-``statement``, ``verdict``, ``check``, ``evidence``, ``inputs``) and
-``claims.md``.
+:func:`write_report` writes ``claims.json`` (``{"data": [...], "provenance":
+{...}}``, read with ``outputs.load_json``; each claim an object with ``id``,
+``statement``, ``verdict``, ``check``, ``evidence``, ``inputs`` and, in a
+``--quick`` run, ``quick_grid`` True) and ``claims.md``, both atomically.  A
+quick run's verdicts come from coarse grids and can differ from the full
+run's (e.g. uvpdw_needs_R): the report, every claim and the summary line say so.
 """
 
 from __future__ import annotations
@@ -81,6 +84,8 @@ def run_all(quick=False, progress=True, only=None) -> dict:
             c = claim(cid, "", "error", "", {"summary": f"{type(exc).__name__}: {exc}",
                                              "traceback": traceback.format_exc(limit=4)}, {})
         c["seconds"] = round(time.perf_counter() - t0, 2)
+        if cid in inputs:
+            c["quick_grid"] = True  # this verdict comes from the coarse grid of quick_inputs()
         results.append(c)
     return {"claims": results, "quick": bool(quick)}
 
@@ -89,34 +94,43 @@ def summary_line(report) -> str:
     counts = {}
     for c in report["claims"]:
         counts[c["verdict"]] = counts.get(c["verdict"], 0) + 1
-    return f"{len(report['claims'])} claims: " + ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+    n_quick = sum(bool(c.get("quick_grid")) for c in report["claims"])
+    where = f" ({n_quick} verdicts from the --quick grids; a full run may differ)" if n_quick else ""
+    return f"{len(report['claims'])} claims: " + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + where
 
 
 def write_report(report, out) -> list[Path]:
-    from semifoot_gen.outputs import toolchain
+    """claims.md and claims.json in ``out``, atomically; the JSON carries the provenance (outputs.save_json)."""
+    from semifoot_gen import outputs
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     clean = [{k: v for k, v in c.items() if k != "seconds"} for c in report["claims"]]
-    js = out / "claims.json"
-    js.write_text(dumps(clean))
-    md = out / "claims.md"
-    md.write_text(markdown(report, toolchain()))
+    meta = outputs.provenance(kind="claims", options={"quick": bool(report.get("quick"))},
+                              quick_grids=[c["id"] for c in clean if c.get("quick_grid")])
+    js = outputs.save_json(out / "claims.json", clean, meta)
+    md = outputs.save_text(out / "claims.md", markdown(report, outputs.toolchain()))
     return [md, js]
+
+
+def _verdict(c) -> str:
+    return f"**{c['verdict']}**" + (" (quick grid)" if c.get("quick_grid") else "")
 
 
 def markdown(report, tc) -> str:
     lines = ["# Claims report: Asano & Luo, semicircular feet and heel-strike dissipation", "",
              "Each statement of the paper that can be checked numerically, the check that was run, the numbers, and a verdict "
              "computed from them (`holds`, `qualified` = holds with the stated qualification, `fails` = counterexample given). "
-             "Machine-readable: `claims.json`. Rerun: `semifoot claims --out DIR`" + (" (this is a `--quick` run on coarse grids)" if report.get("quick") else "") + ".",
+             "Machine-readable: `claims.json`. Rerun: `semifoot claims --out DIR`" + (
+                 " (this is a `--quick` run: every verdict marked *quick grid* comes from coarse grids and can differ from "
+                 "the full run's)" if report.get("quick") else "") + ".",
              "", f"Toolchain: semifoot_gen {tc['semifoot_gen']}, kernels derived with SymPy {tc['kernels_sympy']} "
              f"(derive sha256 {str(tc['kernels_derive_sha256'])[:12]}), numpy {tc['numpy']}, numba {tc['numba']}.", "",
              "| claim | verdict | summary |", "|---|---|---|"]
     for c in report["claims"]:
-        lines.append(f"| [{c['id']}](#{c['id'].lower()}) | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
+        lines.append(f"| [{c['id']}](#{c['id'].lower()}) | {_verdict(c)} | {c['evidence'].get('summary', '')} |")
     for c in report["claims"]:
-        lines += ["", f"## {c['id']}", "", f"**Verdict: {c['verdict']}**", "", f"> {c['statement']}", "",
+        quick = " (from the --quick grid; the full run may differ)" if c.get("quick_grid") else ""
+        lines += ["", f"## {c['id']}", "", f"**Verdict: {c['verdict']}**{quick}", "", f"> {c['statement']}", "",
                   f"*Check.* {c['check']}", "", f"*Result.* {c['evidence'].get('summary', '')}", "",
                   "<details><summary>evidence and inputs (JSON)</summary>", "", "```json",
                   dumps({"evidence": {k: v for k, v in c["evidence"].items() if k != "summary"}, "inputs": c["inputs"]}).rstrip(),

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from semifoot_gen import _checks
+from semifoot_gen.errors import InputError
 from semifoot_gen.params import CompassParams
 
 VERDICTS = ("holds", "qualified", "fails", "unavailable", "error")
@@ -27,6 +31,22 @@ def default_R(params, n=201):
 
 def default_alpha(n=121, hi=0.6):
     return np.linspace(0.0, hi, n)
+
+
+def grid(values, name: str, lo=0.0, hi=math.inf, hi_open=False) -> np.ndarray:
+    """A claim's input grid as a non-empty 1-D float array in [lo, hi] (InputError for bools, strings, NaN, ...).
+
+    alpha [rad] uses grid(alpha, "alpha", 0, pi/2, hi_open=True); R [m] the default [0, inf].
+    """
+    arr = np.asarray(_checks.angles(values, name, lo, hi, hi_open=hi_open), float)
+    if arr.ndim != 1 or arr.size == 0:
+        raise InputError(f"{name} must be a non-empty 1-D array; got shape {arr.shape}")
+    return arr
+
+
+def alpha_grid(alpha) -> np.ndarray:
+    """Half inter-leg angles [rad], each in [0, pi/2)."""
+    return grid(alpha, "alpha", 0.0, 0.5 * math.pi, hi_open=True)
 
 
 def parameter_family(n=6, seed=20240607):

@@ -9,7 +9,7 @@ import numpy as np
 from semifoot_gen.analysis.contact import contact_check
 from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.analysis.simulate import simulate
-from semifoot_gen.claims.base import claim
+from semifoot_gen.claims.base import claim, grid
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.errors import InputError
 from semifoot_gen.outputs import params_record
@@ -39,7 +39,7 @@ def gait_family(params, phi, R_values, progress=False):
     """
     from semifoot_gen.analysis.continuation import continuation
 
-    fam = continuation(params, UVPDW(phi=phi), "R", np.asarray(R_values, float))
+    fam = continuation(params, UVPDW(phi=phi), "R", grid(R_values, "R_values"))
     return [g if g.converged else None for g in fam.gaits]
 
 
@@ -53,7 +53,7 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
     statement = ("\"the first term [R dtheta_1 (1 - cos theta_1)] is almost 0 if theta_1 is sufficiently small. This implies that the "
                  "foot radius R does not directly affect the walking speed during the stance phase\" (Sec. II-B, eq. 6)")
     params = params or CompassParams()
-    R_values = np.linspace(0.1, 0.9, 9) if R_values is None else np.asarray(R_values, float)
+    R_values = np.linspace(0.1, 0.9, 9) if R_values is None else grid(R_values, "R_values")
     gaits = gait_family(params, phi, R_values)
     rows = []
     for r, g in zip(R_values, gaits):
@@ -147,7 +147,7 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
     statement = ("\"increasing walking speed is achieved not by the rolling effect during stance phase but by the effect of reducing "
                  "mechanical energy dissipation by heelstrike\" (Abstract; Sec. II-B after eq. 6)")
     params = params or CompassParams()
-    R_values = np.round(np.arange(0.0, 0.701, 0.05), 10) if R_values is None else np.asarray(R_values, float)
+    R_values = np.round(np.arange(0.0, 0.701, 0.05), 10) if R_values is None else grid(R_values, "R_values")
     gaits = gait_family(params, phi, R_values)
     rows = []
     for r, g in zip(R_values, gaits):
@@ -233,7 +233,7 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
     statement = ("\"VPDW on level ground is impossible by hip-joint actuation only, whereas in the case with semicircular feet it "
                  "becomes possible because the rolling effect dramatically increases the stable domain\" (Sec. II-B, eq. 4)")
     params = params or CompassParams()
-    R_values = np.round(np.arange(0.0, 0.501, 0.05), 10) if R_values is None else np.asarray(R_values, float)
+    R_values = np.round(np.arange(0.0, 0.501, 0.05), 10) if R_values is None else grid(R_values, "R_values")
     rows = []
     for phi in phis:
         row = smallest_stable_R(params, phi, R_values)

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from semifoot_gen import printed
-from semifoot_gen.claims.base import RTOL_EXACT, RTOL_MONO, RTOL_ZERO, _grid, claim, default_R, default_alpha, parameter_family
+from semifoot_gen import _checks, printed
+from semifoot_gen.errors import InputError
+from semifoot_gen.claims.base import (RTOL_EXACT, RTOL_MONO, RTOL_ZERO, _grid, alpha_grid, claim, default_R, default_alpha,
+                                      grid, parameter_family)
 from semifoot_gen.impact import (
     closed_form_alpha0,
     closed_form_R_eq_l,
@@ -29,8 +31,8 @@ def sigma1_minimisers(params, R, alpha, refine=True):
     """
     from scipy.optimize import minimize_scalar
 
-    R = np.asarray(R, float)
-    alpha = np.asarray(alpha, float)
+    R = grid(R, "R")
+    alpha = alpha_grid(alpha)
     s1, _ = sv_sweep(params, R, alpha)
     s1_l = np.array([impact_singular_values(params.replace(R=params.l), float(a))[0] for a in alpha])
     rises = np.diff(s1, axis=0) / np.maximum(s1[:-1], 1e-300)
@@ -54,8 +56,8 @@ def check_sigma1_monotone(params=None, R=None, alpha=None, family=None, family_a
     shows whether an interior minimiser is particular to Table I or generic (evidence only)."""
     params = params or CompassParams()
     family = parameter_family(12) if family is None else family
-    R = default_R(params) if R is None else np.asarray(R, float)
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    R = default_R(params) if R is None else grid(R, "R")
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     R_min, s1_min, s1_l, rise = sigma1_minimisers(params, R, alpha)
     bad = rise > RTOL_MONO
     evidence = {
@@ -92,7 +94,7 @@ def check_sigma1_monotone(params=None, R=None, alpha=None, family=None, family_a
                                               - impact_singular_values(params.replace(R=params.l - h), float(a))[0]) / h}
             for a in alpha[np.linspace(0, alpha.size - 1, min(7, alpha.size)).astype(int)]
         ]
-        fa = np.asarray(family_alpha, float)
+        fa = alpha_grid(family_alpha)
         rows = []
         for q in family:
             rq, smq, slq, _ = sigma1_minimisers(q, np.linspace(0.0, q.l, 401), fa)
@@ -134,8 +136,8 @@ def _sigma1_paper_route(params, a):
 
 def check_optimal_R_eq_l(params=None, R=None, alpha=None) -> dict:
     params = params or CompassParams()
-    R = default_R(params) if R is None else np.asarray(R, float)
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    R = default_R(params) if R is None else grid(R, "R")
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     R_min, s1_min, s1_l, _ = sigma1_minimisers(params, R, alpha)
     excess = (s1_l - s1_min) / s1_l
     bad = excess > RTOL_MONO
@@ -167,8 +169,8 @@ def check_optimal_R_eq_l(params=None, R=None, alpha=None) -> dict:
 # ------------------------------------------------------------------ Sec. IV: sigma2 and the lines R = l, alpha = 0
 def check_sigma2_zero(params=None, R=None, alpha=None) -> dict:
     params = params or CompassParams()
-    R = default_R(params) if R is None else np.asarray(R, float)
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    R = default_R(params) if R is None else grid(R, "R")
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     s1, s2 = sv_sweep(params, R, alpha)
     scale = float(s1.max())
     _, s2_Rl = impact_singular_values(params.replace(R=params.l), alpha)
@@ -200,7 +202,7 @@ def check_sigma2_zero(params=None, R=None, alpha=None) -> dict:
 
 def check_sigma1_twice_N(params=None, alpha=None) -> dict:
     params = params or CompassParams()
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     pl = params.replace(R=params.l)
     s1, _ = impact_singular_values(pl, alpha)
     N = impact_matrix(pl, alpha)
@@ -233,8 +235,8 @@ def check_sigma1_twice_N(params=None, alpha=None) -> dict:
 def check_zero_dissipation(family=None, alpha=None, R=None, rates=(1.3, -0.7)) -> dict:
     """Equal pre-impact rates dissipate nothing on R = l and alpha = 0 (eqs. 37-38, 39), for each parameter set."""
     family = parameter_family() if family is None else list(family)
-    alpha = np.linspace(0.05, 0.6, 12) if alpha is None else np.asarray(alpha, float)
-    w1, w2 = rates
+    alpha = np.linspace(0.05, 0.6, 12) if alpha is None else alpha_grid(alpha)
+    w1, w2 = _rates(rates)
     rows, worst_eq, worst_37 = [], 0.0, 0.0
     for p in family:
         pl = p.replace(R=p.l)
@@ -246,7 +248,7 @@ def check_zero_dissipation(family=None, alpha=None, R=None, rates=(1.3, -0.7)) -
             ke = _kinetic(pl, a, (w1, w1))
             worst_eq = max(worst_eq, abs(e_eq) / ke)
             worst_37 = max(worst_37, abs(e_gen - e37) / abs(e37))
-        Rs = np.linspace(0, p.l, 6) if R is None else np.asarray(R, float)
+        Rs = np.linspace(0, p.l, 6) if R is None else grid(R, "R")
         for r in Rs:
             pr = p.replace(R=float(r))
             e_eq = heel_strike(pr, [0.0, 0.0], [w1, w1]).energy_change
@@ -276,16 +278,24 @@ def check_zero_dissipation(family=None, alpha=None, R=None, rates=(1.3, -0.7)) -
     )
 
 
+def _rates(rates) -> np.ndarray:
+    """Two finite pre-impact rates [rad/s] (InputError for bools, strings, other shapes)."""
+    arr, single = _checks.rows(rates, 2, "rates")
+    if not single:
+        raise InputError(f"rates must be two numbers [rad/s]; got shape {np.shape(rates)}")
+    return arr[0]
+
+
 def _kinetic(params, a, rates):
     from semifoot_gen.dynamics import mass_matrix
 
-    w = np.asarray(rates, float)
+    w = _rates(rates)
     return 0.5 * float(w @ mass_matrix(params, np.array([a, -a])) @ w)
 
 
 def check_mcgeer_wheel(params=None, alpha=None) -> dict:
     params = params or CompassParams(m=0.0, R=1.0)
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     N = impact_matrix(params, alpha)
     scale = params.m_H * params.l**2
     nmax = float(np.abs(N).max()) / scale
@@ -310,7 +320,7 @@ def check_mcgeer_wheel(params=None, alpha=None) -> dict:
 def check_closed_forms(family=None, alpha=None, printed_module=printed) -> dict:
     """Derived vs printed vs numeric N_{R=l} (eqs. 34-36) and N_{alpha=0} (eq. 40)."""
     family = parameter_family() if family is None else list(family)
-    alpha = default_alpha(61) if alpha is None else np.asarray(alpha, float)
+    alpha = default_alpha(61) if alpha is None else alpha_grid(alpha)
     rows, worst = [], {"derived_vs_numeric": 0.0, "printed_vs_numeric": 0.0, "alpha0_R_independence": 0.0}
     first_bad = None
     for p in family:
@@ -353,8 +363,8 @@ def check_closed_forms(family=None, alpha=None, printed_module=printed) -> dict:
 
 def check_N_psd(params=None, R=None, alpha=None) -> dict:
     params = params or CompassParams()
-    R = default_R(params) if R is None else np.asarray(R, float)
-    alpha = default_alpha() if alpha is None else np.asarray(alpha, float)
+    R = default_R(params) if R is None else grid(R, "R")
+    alpha = default_alpha() if alpha is None else alpha_grid(alpha)
     s1, s2 = sv_sweep(params, R, alpha)
     lo = float(s2.min() / s1.max())
     ok = lo >= -RTOL_ZERO

@@ -15,11 +15,16 @@ def _plt():
 
 
 def save(fig, stem) -> list[Path]:
-    """stem.png (150 dpi) and stem.pdf, without timestamps."""
+    """stem.png (150 dpi) and stem.pdf, without timestamps, each written atomically (outputs.atomic_path)."""
+    from semifoot_gen.outputs import atomic_path
+
     stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
     png, pdf = stem.with_suffix(".png"), stem.with_suffix(".pdf")
-    fig.savefig(png, dpi=150, bbox_inches="tight", metadata={"Software": None})
-    fig.savefig(pdf, bbox_inches="tight", metadata={"CreationDate": None, "Creator": None, "Producer": None})
-    _plt().close(fig)
+    try:
+        with atomic_path(png) as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight", metadata={"Software": None})
+        with atomic_path(pdf) as tmp:
+            fig.savefig(tmp, bbox_inches="tight", metadata={"CreationDate": None, "Creator": None, "Producer": None})
+    finally:
+        _plt().close(fig)
     return [png, pdf]
