@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from semifoot_gen import claims, outputs
-from semifoot_gen.analysis.contact import contact_check
+from semifoot_gen.analysis.contact import contact_check, contact_forces
 from semifoot_gen.analysis.continuation import continuation
 from semifoot_gen.analysis.gait import find_gait, floquet_multipliers
 from semifoot_gen.analysis.gaitmap import GaitMap, gait_map
@@ -73,6 +73,10 @@ def test_gait_map_load_tolerates_missing_optional_members(tmp_path):
     np.savez(f, speed=m.speed)
     with pytest.raises(InputError, match="not a gait map"):
         GaitMap.load(f)
+    for junk in (b"PK\x03\x04 torn", b"not numpy at all"):
+        f.write_bytes(junk)
+        with pytest.raises(InputError, match="cannot read"):
+            GaitMap.load(f)
 
 
 CTRL_C = textwrap.dedent("""
@@ -160,13 +164,27 @@ def test_knee_strike_refuses_wound_up_angles():
 @pytest.mark.parametrize("call", [
     lambda: claims.check_sigma2_zero(alpha=[True, False]),
     lambda: claims.check_optimal_R_eq_l(R="0.3"),
-    lambda: claims.check_sigma1_twice_N(alpha=[0.1, math.nan]),
-    lambda: claims.check_zero_dissipation(rates=(True, 1.0)),
     lambda: claims.sigma1_minimisers(P, [0.1, 0.2], [False]),
+    lambda: claims.check_sigma1_monotone(alpha=[[0.1, 0.2]]),
 ])
 def test_claims_refuse_bools_strings_and_nan_as_grids(call):
     with pytest.raises(InputError):
         call()
+
+
+@pytest.mark.parametrize("call", [
+    lambda g: claims.check_sigma1_twice_N(alpha=[0.1, math.nan]),
+    lambda g: claims.check_zero_dissipation(rates=(True, 1.0)),
+    lambda g: speed_decomposition(P, C, [0.2], R_ref="0.1"),
+    lambda g: floquet_multipliers(P, C, g.state, fd_step=0),
+    lambda g: find_gait(P, C, settle_steps=-1),
+    lambda g: find_gait(P, C, tol=math.nan),
+    lambda g: simulate(P, C, g.state, steps=10**11),
+])
+def test_regression_bad_values_already_refused_by_the_rewrite(gait, call):
+    # regression check: issue 11 cases the rewritten engine already refuses with a project exception
+    with pytest.raises(PROJECT):
+        call(gait)
 
 
 @pytest.mark.parametrize("name, call", [
@@ -178,12 +196,11 @@ def test_claims_refuse_bools_strings_and_nan_as_grids(call):
     ("controller", lambda g: gait_map(P, [0.3], [0.02], "UVPDW", progress=False)),
     ("expected the parameters", lambda g: simulate({"R": 0.3}, C, g.state)),
     ("continuation parameter", lambda g: continuation(P, C, ["R"], [0.3])),
-    ("R_ref", lambda g: speed_decomposition(P, C, [0.2], R_ref="0.1")),
+    ("R_ref", lambda g: speed_decomposition(P, C, [0.2], R_ref=[0.1, 0.2])),
     ("R_ref", lambda g: speed_decomposition(P, C, [0.2], R_ref=-1.0)),
     ("Gait", lambda g: contact_check(P, C, g.state)),
     ("guess", lambda g: find_gait(P, C, guess=[[0.1], [0.2, 0.3]])),
-    ("fd_step", lambda g: floquet_multipliers(P, C, g.state, fd_step=0)),
-    ("settle_steps", lambda g: find_gait(P, C, settle_steps=-1)),
+    ("Trajectory", lambda g: contact_forces(P, g)),
 ])
 def test_bad_arguments_raise_one_project_exception_naming_them(gait, name, call):
     with pytest.raises(PROJECT, match=name):

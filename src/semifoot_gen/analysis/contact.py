@@ -28,6 +28,11 @@ def contact_forces(params, traj: Trajectory) -> np.ndarray:
     """
     model = model_of(params)
     model.capability("contact_force")
+    if not isinstance(traj, Trajectory):
+        raise InputTypeError(f"contact_forces needs a Trajectory (from simulate); got {type(traj).__name__}")
+    if traj.state.ndim != 2 or traj.state.shape[1] != model.n_state:
+        raise InputError(f"the trajectory has states of shape {traj.state.shape[1:]}, not the {model.name} model's "
+                         f"({model.n_state},): simulated with other parameters?")
     K, nd = model.kernels, model.n_dof
     Y = np.ascontiguousarray(traj.state)
     MS = np.ascontiguousarray(np.column_stack([traj.phase, traj.step]).astype(np.int64))

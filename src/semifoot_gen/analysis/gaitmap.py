@@ -18,12 +18,13 @@ import json
 import math
 import threading
 import time
+import zipfile
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 import numpy as np
 
 from semifoot_gen import _checks, outputs
-from semifoot_gen.analysis.continuation import error_gait, set_parameter
+from semifoot_gen.analysis.continuation import continuation, error_gait, set_parameter  # noqa: F401  (continuation: re-exported)
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.analysis.engine import check_axis
@@ -80,9 +81,15 @@ class GaitMap:
     @classmethod
     def load(cls, path) -> "GaitMap":
         """A map written by :meth:`save` or ``semifoot gait-map``; optional members may be missing (NaN)."""
-        with np.load(path, allow_pickle=False) as z:
-            kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files and f.name != "provenance"}
-            meta = json.loads(str(z["provenance"])) if "provenance" in z.files else None
+        try:
+            z = np.load(path, allow_pickle=False)
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError("a single array, not an .npz archive")
+            with z:
+                kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files and f.name != "provenance"}
+                meta = json.loads(str(z["provenance"])) if "provenance" in z.files else None
+        except (ValueError, EOFError, zipfile.BadZipFile) as exc:  # not an .npz, a torn file, pickled members
+            raise InputError(f"cannot read {path} as a gait map: {exc}") from None
         missing = [k for k in ("R", "phi", "exists", "status") if k not in kw]
         if missing:
             raise InputError(f"{path} is not a gait map: no {', '.join(missing)}")
