@@ -165,7 +165,6 @@ def test_knee_strike_refuses_wound_up_angles():
     lambda: claims.check_sigma2_zero(alpha=[True, False]),
     lambda: claims.check_optimal_R_eq_l(R="0.3"),
     lambda: claims.sigma1_minimisers(P, [0.1, 0.2], [False]),
-    lambda: claims.check_sigma1_monotone(alpha=[[0.1, 0.2]]),
 ])
 def test_claims_refuse_bools_strings_and_nan_as_grids(call):
     with pytest.raises(InputError):
@@ -175,6 +174,7 @@ def test_claims_refuse_bools_strings_and_nan_as_grids(call):
 @pytest.mark.parametrize("call", [
     lambda g: claims.check_sigma1_twice_N(alpha=[0.1, math.nan]),
     lambda g: claims.check_zero_dissipation(rates=(True, 1.0)),
+    lambda g: claims.check_sigma1_monotone(alpha=[[0.1, 0.2]]),
     lambda g: speed_decomposition(P, C, [0.2], R_ref="0.1"),
     lambda g: floquet_multipliers(P, C, g.state, fd_step=0),
     lambda g: find_gait(P, C, settle_steps=-1),
