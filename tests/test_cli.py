@@ -149,7 +149,8 @@ def test_paper_quick(tmp_path, capsys):
         assert set(c) >= {"id", "statement", "verdict", "check", "evidence"}
         assert c["verdict"] in ("holds", "qualified", "fails", "unavailable")
     meta = outputs.load_provenance(o / "data/fig6_singular_values.npz")
-    assert meta["params"] == outputs.params_record(CompassParams())
+    assert meta["params"] == outputs.params_record(CompassParams(), swept=("R",))  # R is an axis, not R = 0
+    assert len(meta["grid"]["R"]) == 21 and len(meta["grid"]["alpha"]) == 13
     assert meta["options"]["quick"] is True and "--quick" in meta["command"]  # recorded by every writer
 
 
