@@ -150,6 +150,9 @@ def test_wheel_ships_the_kernels(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/manifest.json", "semifoot_gen/impact/__init__.py"):
         assert f in names
+    # every subpackage of the runtime ships (pyproject lists them one by one)
+    for init in sorted((ROOT / "src").glob("semifoot_gen/**/__init__.py")):
+        assert init.relative_to(ROOT / "src").as_posix() in names
     assert not any(n.startswith("derive/") for n in names)
 
 
