@@ -239,6 +239,11 @@ FUZZ = {
     "contact_check": (lambda g, k, v: contact_check(P, C, **{"gait": g, k: v}), ["gait", "impact_params"]),
     "heel_strike": (lambda g, k, v: heel_strike(P, **{"theta": [0.2, -0.2], "dtheta": [1.0, 0.5], k: v}), ["theta", "dtheta"]),
     "impact_matrix": (lambda g, k, v: impact_matrix(P, v), ["alpha"]),
+    "kneed": (lambda g, k, v: simulate(KneedParams(R=0.4), C, **{"state0": np.zeros(6), "steps": 1, "check": False, k: v}),
+              ["scuff_tol", "allow_scuff", "state0", "h_max", "impact_params"]),
+    "kneed_heel_strike": (lambda g, k, v: heel_strike(KneedParams(R=0.4), **{"theta": [0.2, -0.2, -0.2],
+                                                                             "dtheta": [1.0, 0.5, 0.5], k: v}),
+                          ["theta", "dtheta"]),
     "sv_sweep": (lambda g, k, v: sv_sweep(P, **{"R": [0.1], "alpha": [0.2], k: v}), ["R", "alpha"]),
 }
 
@@ -250,7 +255,7 @@ def _call(name, gait, key, value):
         if name == "simulate":
             return simulate(args["params"], args["controller"], gait.state, steps=1, check=False)
         return find_gait(args["params"], args["controller"], guess=gait, point_timeout=20.0)
-    if key == "state0":
+    if key == "state0" and name == "simulate":
         return simulate(P, C, value, steps=1, check=False)
     return fn(gait, key, value)
 

@@ -69,7 +69,8 @@ def continuation(params, controller, parameter: str, values, guess=None, progres
 
     ``guess`` starts the first point (a state or a Gait; default: find_gait's
     own search).  Options go to :func:`find_gait` and are checked once, before
-    any work.
+    any work (InputError for an unknown or bad one); ``point_timeout`` [s]
+    bounds each point (status "timeout").
     """
     from tqdm import tqdm
 
