@@ -8,9 +8,10 @@ from typing import NamedTuple
 import numpy as np
 
 from semifoot_gen.analysis.engine import prepare
+from semifoot_gen.analysis.gait import Gait
 from semifoot_gen.analysis.simulate import Trajectory, simulate
 from semifoot_gen.controllers import ConstantTorque
-from semifoot_gen.errors import InputError
+from semifoot_gen.errors import InputError, InputTypeError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid.loop import rates
 from semifoot_gen.models.registry import model_of
@@ -27,6 +28,11 @@ def contact_forces(params, traj: Trajectory) -> np.ndarray:
     """
     model = model_of(params)
     model.capability("contact_force")
+    if not isinstance(traj, Trajectory):
+        raise InputTypeError(f"contact_forces needs a Trajectory (from simulate); got {type(traj).__name__}")
+    if traj.state.ndim != 2 or traj.state.shape[1] != model.n_state:
+        raise InputError(f"the trajectory has states of shape {traj.state.shape[1:]}, not the {model.name} model's "
+                         f"({model.n_state},): simulated with other parameters?")
     K, nd = model.kernels, model.n_dof
     Y = np.ascontiguousarray(traj.state)
     MS = np.ascontiguousarray(np.column_stack([traj.phase, traj.step]).astype(np.int64))
@@ -66,6 +72,8 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     """
     from semifoot_gen._kernels import compass as KC
 
+    if not isinstance(gait, Gait):
+        raise InputTypeError(f"contact_check needs a Gait (from find_gait); got {type(gait).__name__}")
     if not gait.converged:
         raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
     model = model_of(params)
