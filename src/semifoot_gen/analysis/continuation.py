@@ -79,7 +79,7 @@ def continuation(params, controller, parameter: str, values, guess=None, progres
     model = model_of(params)
     gaits, status = [], []
     last = guess
-    for v in tqdm(vals, desc=f"continuation in {parameter}", unit="pt", disable=not progress, leave=False):
+    for v in tqdm(vals, desc=f"continuation in {parameter}", unit="pt", disable=None if progress else True, leave=False):
         try:
             p, c = set_parameter(params, controller, parameter, v)
             g = find_gait(p, c, guess=last, **find_kw)

@@ -125,7 +125,7 @@ def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers:
 
     t0 = time.perf_counter()
     rows = [None] * Rs.size
-    with tqdm(total=Rs.size * ph.size, desc="gait map", unit="pt", disable=not progress) as bar:
+    with tqdm(total=Rs.size * ph.size, desc="gait map", unit="pt", disable=None if progress else True) as bar:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futs = {pool.submit(row, r): i for i, r in enumerate(Rs)}
             for f in as_completed(futs):

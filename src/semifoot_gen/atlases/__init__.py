@@ -33,7 +33,7 @@ def atlas(params, controller, axes: dict, store, *, chunk=None, client=None, sch
     chunk      points per chunk (default 256: whole lines along the last axis first) or one size per axis.
     client     a dask.distributed Client; or ``scheduler`` an address ("tcp://host:8786"); default an
                embedded LocalCluster with ``workers`` processes (default: one per core), closed at the end.
-    progress   tqdm bar of points (done and rate) and the cluster's dashboard address on stderr.
+    progress   tqdm bar of points (done and rate; shown on a terminal only) and the cluster's dashboard address on stderr.
     find_kw    find_gait options (defaults ATLAS_FIND_DEFAULTS = gait_map's).
 
     Returns the store opened as an xarray Dataset: per point state, period, speed, step_length,

@@ -109,7 +109,7 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
             for idx in todo]
     computed = 0
     try:
-        with tqdm(total=spec.size, initial=done_points, desc="atlas", unit="pt", disable=not progress,
+        with tqdm(total=spec.size, initial=done_points, desc="atlas", unit="pt", disable=None if progress else True,
                   smoothing=0.1, dynamic_ncols=True) as bar:
             for fut in as_completed(futs):
                 try:

@@ -34,9 +34,35 @@ def impact_singular_values(params, alpha):
     return model_of(params).capability("impact_singular_values")(params, alpha)
 
 
-def sv_sweep(params, R, alpha):
-    """sigma1, sigma2 of N on the grid R [m] x alpha [rad] (Fig. 6), shape (len(R), len(alpha)), parallel over the cores."""
-    return model_of(params).capability("sv_sweep")(params, R, alpha)
+def sv_sweep(params, R, alpha, *, progress: bool = False):
+    """sigma1, sigma2 of N on the grid R [m] x alpha [rad] (Fig. 6), shape (len(R), len(alpha)), parallel over the cores.
+
+    ``progress=True``: computed in blocks of R rows under a tqdm bar (shown only
+    when stderr is a terminal); the numbers are the same.
+    """
+    run = model_of(params).capability("sv_sweep")
+    if not progress:
+        return run(params, R, alpha)
+    return _sv_sweep_blocks(run, params, R, alpha)
+
+
+def _sv_sweep_blocks(run, params, R, alpha, block_points: int = 200_000):
+    import numpy as np
+    from tqdm import tqdm
+
+    Rs, al = np.asarray(R), np.asarray(alpha)
+    if Rs.ndim != 1 or al.ndim != 1 or Rs.size == 0:
+        return run(params, R, alpha)  # the model's own checks and message
+    rows = max(1, block_points // max(al.size, 1))
+    parts = []
+    try:
+        with tqdm(total=Rs.size, desc="sv sweep", unit="R", disable=None, leave=False) as bar:
+            for i in range(0, Rs.size, rows):
+                parts.append(run(params, Rs[i : i + rows], alpha))
+                bar.update(len(parts[-1][0]))
+    except (ValueError, FloatingPointError):
+        return run(params, R, alpha)  # raises again, naming the index in the whole grid
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def closed_form_R_eq_l(params, alpha):

@@ -1,0 +1,75 @@
+"""Progress bars (issue 13): opt-in on the API, on in the CLI, shown only on a terminal, off with -q."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+from semifoot_gen import CompassParams, InputError, UVPDW, continuation, sv_sweep
+from semifoot_gen import cli
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+@pytest.fixture
+def stderr_tty(monkeypatch):
+    err = Terminal()
+    monkeypatch.setattr("sys.stderr", err)
+    return err
+
+
+@pytest.fixture
+def stderr_pipe(monkeypatch):
+    err = io.StringIO()
+    monkeypatch.setattr("sys.stderr", err)
+    return err
+
+
+GRID = dict(R=np.linspace(0.0, 1.0, 1001), alpha=np.linspace(0.0, 0.6, 500))  # three blocks of R rows
+
+
+def test_sv_sweep_progress_gives_the_same_numbers(stderr_tty):
+    s1, s2 = sv_sweep(CompassParams(), **GRID, progress=True)
+    assert "sv sweep" in stderr_tty.getvalue()
+    r1, r2 = sv_sweep(CompassParams(), **GRID)
+    assert np.array_equal(s1, r1) and np.array_equal(s2, r2)
+
+
+def test_sv_sweep_has_no_bar_by_default_nor_off_a_terminal(stderr_tty, monkeypatch):
+    sv_sweep(CompassParams(), **GRID)
+    assert stderr_tty.getvalue() == ""
+    pipe = io.StringIO()
+    monkeypatch.setattr("sys.stderr", pipe)
+    sv_sweep(CompassParams(), **GRID, progress=True)
+    assert pipe.getvalue() == ""
+
+
+def test_sv_sweep_progress_names_the_index_in_the_whole_grid(stderr_tty):
+    R = GRID["R"].copy()
+    R[900] = 2.0  # in the third block
+    with pytest.raises(InputError, match=r"index \(900,\)"):
+        sv_sweep(CompassParams(), R, GRID["alpha"], progress=True)
+    with pytest.raises(InputError, match="1-D"):
+        sv_sweep(CompassParams(), [[0.1, 0.2]], GRID["alpha"], progress=True)
+
+
+def test_continuation_bar_only_on_a_terminal(stderr_tty, monkeypatch):
+    args = (CompassParams(R=0.3), UVPDW(phi=0.015), "R", [0.3, 0.35])
+    continuation(*args, progress=True)
+    assert "continuation in R" in stderr_tty.getvalue()
+    pipe = io.StringIO()
+    monkeypatch.setattr("sys.stderr", pipe)
+    continuation(*args, progress=True)
+    assert pipe.getvalue() == ""
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_cli_sweep_bar_unless_quiet(stderr_tty, tmp_path, quiet):
+    argv = ["sweep", "--R", "0:1:401", "--alpha", "0:0.6:1000", "-o", str(tmp_path / "sv.npz")] + (["-q"] if quiet else [])
+    assert cli.main(argv) == 0
+    assert ("sv sweep" in stderr_tty.getvalue()) is not quiet
