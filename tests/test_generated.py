@@ -148,8 +148,11 @@ def test_wheel_ships_the_kernels(tmp_path):
     assert r.returncode == 0, r.stderr
     (wheel,) = tmp_path.glob("semifoot_gen-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/manifest.json", "semifoot_gen/impact.py"):
+    for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/manifest.json"):
         assert f in names
+    src = ROOT / "src"
+    missing = [str(p.relative_to(src)) for p in sorted(src.glob("semifoot_gen/**/*.py")) if str(p.relative_to(src)) not in names]
+    assert not missing, f"modules missing from the wheel (add their packages to pyproject.toml): {missing}"
     assert not any(n.startswith("derive/") for n in names)
 
 
