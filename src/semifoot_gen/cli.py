@@ -98,8 +98,11 @@ def sweep_data(params, R, alpha, progress=True) -> dict:
     s2 = np.empty_like(s1)
     chunk = max(1, 200_000 // max(alpha.size, 1))
     starts = range(0, R.size, chunk)
-    for i in tqdm(starts, desc="sv sweep", unit="chunk", disable=None if progress else True, leave=False):
-        s1[i : i + chunk], s2[i : i + chunk] = sv_sweep(params, R[i : i + chunk], alpha)
+    try:
+        for i in tqdm(starts, desc="sv sweep", unit="chunk", disable=None if progress else True, leave=False):
+            s1[i : i + chunk], s2[i : i + chunk] = sv_sweep(params, R[i : i + chunk], alpha)
+    except FloatingPointError as exc:  # finite parameters whose N overflows (say I = 1e154): bad input, not a bug
+        raise InputError(f"{exc} (the parameters overflow double precision)") from None
     return {"R": R, "alpha": alpha, "sigma1": s1, "sigma2": s2}
 
 
