@@ -156,7 +156,7 @@ def _run_rows(row, Rs, n_cols, workers, progress):
     rows = [None] * Rs.size
     pool = ThreadPoolExecutor(max_workers=workers)
     try:
-        with tqdm(total=Rs.size * n_cols, desc="gait map", unit="pt", disable=not progress) as bar:
+        with tqdm(total=Rs.size * n_cols, desc="gait map", unit="pt", disable=None if progress else True) as bar:
             futs = {pool.submit(row, r, stop): i for i, r in enumerate(Rs)}
             pending = set(futs)
             while pending:
