@@ -60,6 +60,7 @@ MANIFEST = check_manifest(GENERATED_DIR)
 _cache.refresh(Path(__file__).resolve().parent, GENERATED_DIR)
 
 from semifoot_gen.generated import compass  # noqa: E402  (only after the check)
+from semifoot_gen.generated import convex  # noqa: E402
 from semifoot_gen.generated import kneed  # noqa: E402
 
-__all__ = ["compass", "kneed", "MANIFEST", "GENERATED_DIR", "check_manifest"]
+__all__ = ["compass", "convex", "kneed", "MANIFEST", "GENERATED_DIR", "check_manifest"]
