@@ -51,7 +51,8 @@ def _stance_kernels(L, pts, sfx, args, note):
             "points",
             "Positions [m] (world X, Z; rows POINT_NAMES): stance contact point, hip, stance-leg mass, "
             "swing-leg mass, swing foot point s(clamp(theta2 - gamma, psi_heel, psi_toe)) (the point that "
-            f"touches at heel-strike), centres of curvature of both soles at those points; stance leg {mode}.",
+            "touches at heel-strike), centres of curvature of both soles at those points, the legs' "
+            f"extended-coordinate reference points (l - rho0) d + e f; stance leg {mode}.",
             [th],
             pts,
         ),
@@ -128,8 +129,9 @@ def build():
             sp.Matrix([C.psi1 - C.psi_heel, C.psi_toe - C.psi1]).subs(C.TO_TH),
             notes=[
                 _note(
-                    "Rolling -> toe pivot (c1 = psi_toe) where the second reaches 0 from above; heel pivot",
-                    "(c1 = psi_heel) -> rolling where the first reaches 0 from below.  No reset: continuous.",
+                    "The stance contact is s(clamp(theta1 - gamma, psi_heel, psi_toe)): rolling <-> toe pivot",
+                    "(c1 = psi_toe) where the second crosses 0, rolling <-> heel pivot (c1 = psi_heel) where",
+                    "the first crosses 0.  No reset: angles and rates are continuous there.",
                 )
             ],
         ),

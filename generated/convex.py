@@ -14,8 +14,8 @@ STATE_NAMES = ('theta1', 'theta2', 'dtheta1', 'dtheta2')
 STATE_UNITS = ('rad', 'rad', 'rad/s', 'rad/s')
 N_STATE = 4
 N_DOF = 2
-POINT_NAMES = ('stance_foot', 'hip', 'stance_mass', 'swing_mass', 'swing_foot', 'stance_centre', 'swing_centre')
-N_POINTS = 7
+POINT_NAMES = ('stance_foot', 'hip', 'stance_mass', 'swing_mass', 'swing_foot', 'stance_centre', 'swing_centre', 'stance_ref', 'swing_ref')
+N_POINTS = 9
 P_M_H = 0
 P_M = 1
 P_L = 2
@@ -40,6 +40,8 @@ PT_SWING_MASS = 3
 PT_SWING_FOOT = 4
 PT_STANCE_CENTRE = 5
 PT_SWING_CENTRE = 6
+PT_STANCE_REF = 7
+PT_SWING_REF = 8
 
 
 # Total ops: 67
@@ -357,15 +359,15 @@ def com_z(th, p):
     return (m*(t0*(-t12*t4 + t7) - t8*(t11 + t12*t5)) + m*(t0*(-t12*math.cos(t13) + t7) - t8*(t11 + t12*math.sin(t13))) + mH*(t0*t7 - t11*t8))/(2.0*m + mH)
 
 
-# Total ops: 159
+# Total ops: 183
 @nb.njit(cache=True, nogil=True)
 def points(th, p, out):
-    """Positions [m] (world X, Z; rows POINT_NAMES): stance contact point, hip, stance-leg mass, swing-leg mass, swing foot point s(clamp(theta2 - gamma, psi_heel, psi_toe)) (the point that touches at heel-strike), centres of curvature of both soles at those points; stance leg rolling.
+    """Positions [m] (world X, Z; rows POINT_NAMES): stance contact point, hip, stance-leg mass, swing-leg mass, swing foot point s(clamp(theta2 - gamma, psi_heel, psi_toe)) (the point that touches at heel-strike), centres of curvature of both soles at those points, the legs' extended-coordinate reference points (l - rho0) d + e f; stance leg rolling.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
-      out: float64[7, 2], filled in place
+      out: float64[9, 2], filled in place
     """
     th1 = th[0]
     th2 = th[1]
@@ -388,52 +390,63 @@ def points(th, p, out):
     t7 = t0*t6
     t8 = math.sin(gamma)
     t9 = -t6*t8
-    t10 = 2.0*rho2
-    t11 = math.cos(t3)
-    t12 = math.sin(t3)
+    t10 = math.sin(t3)
+    t11 = 2.0*rho2
+    t12 = math.cos(t3)
     t13 = rho0 + rho1*t4 + rho2*t5
-    t14 = -e*t12 + l*t11 - rho0*t11 + rho1*t12 + t10*t11 - t10 + t13
-    t15 = -rho1
-    t16 = -e*t11 - l*t12 + rho0*t12 + rho1*t11 - t10*t12 - t10*t4 + t15 + t6
-    t17 = -a + l
-    t18 = -t11*t17 + t14
-    t19 = t12*t17 + t16
-    t20 = gamma - th2
-    t21 = math.cos(t20)
-    t22 = t14 - t17*t21
-    t23 = math.sin(t20)
-    t24 = t16 + t17*t23
-    t25 = min(psi_toe, max(psi_heel, -t20))
-    t26 = math.sin(t25)
-    t27 = math.cos(t25)
-    t28 = rho1*t27
-    t29 = t10*t26
-    t30 = rho1*t26
-    t31 = t10*t27
-    t32 = rho2*(t25*t25)
-    t33 = e + rho0*t26 + t15 + t25*t30 + t25*t31 + t26*t32 + t28 - t29
-    t34 = l + rho0*t27 - rho0 + t10 + t25*t28 - t25*t29 + t27*t32 - t30 - t31
-    t35 = t14 - t21*t34 + t23*t33
-    t36 = t16 + t21*t33 + t23*t34
-    t37 = rho0 + rho1*t25 + t32
-    t38 = -t26*t37 + t33
-    t39 = -t27*t37 + t34
-    t40 = t14 - t21*t39 + t23*t38
-    t41 = t16 + t21*t38 + t23*t39
+    t14 = l*t12 - rho0*t12 + rho1*t10 + t11*t12 - t11 + t13
+    t15 = -e*t10 + t14
+    t16 = -rho1
+    t17 = -l*t10 + rho0*t10 + rho1*t12 - t10*t11 - t11*t4 + t16 + t6
+    t18 = -e*t12 + t17
+    t19 = -a + l
+    t20 = -t12*t19 + t15
+    t21 = t10*t19 + t18
+    t22 = gamma - th2
+    t23 = math.cos(t22)
+    t24 = t15 - t19*t23
+    t25 = math.sin(t22)
+    t26 = t18 + t19*t25
+    t27 = min(psi_toe, max(psi_heel, -t22))
+    t28 = math.sin(t27)
+    t29 = math.cos(t27)
+    t30 = rho1*t29
+    t31 = t11*t28
+    t32 = rho1*t28
+    t33 = t11*t29
+    t34 = rho2*(t27*t27)
+    t35 = e + rho0*t28 + t16 + t27*t32 + t27*t33 + t28*t34 + t30 - t31
+    t36 = l - rho0
+    t37 = rho0*t29 + t11 + t27*t30 - t27*t31 + t29*t34 - t32 - t33 + t36
+    t38 = t15 - t23*t37 + t25*t35
+    t39 = t18 + t23*t35 + t25*t37
+    t40 = rho0 + rho1*t27 + t34
+    t41 = -t28*t40 + t35
+    t42 = -t29*t40 + t37
+    t43 = t15 - t23*t42 + t25*t41
+    t44 = t18 + t23*t41 + t25*t42
+    t45 = -t12*t36 + t14
+    t46 = t10*t36 + t17
+    t47 = e*t25 + t15 - t23*t36
+    t48 = e*t23 + t18 + t25*t36
     out[0, 0] = t7
     out[0, 1] = t9
-    out[1, 0] = t0*t16 + t14*t8
-    out[1, 1] = t0*t14 - t16*t8
-    out[2, 0] = t0*t19 + t18*t8
-    out[2, 1] = t0*t18 - t19*t8
-    out[3, 0] = t0*t24 + t22*t8
-    out[3, 1] = t0*t22 - t24*t8
-    out[4, 0] = t0*t36 + t35*t8
-    out[4, 1] = t0*t35 - t36*t8
+    out[1, 0] = t0*t18 + t15*t8
+    out[1, 1] = t0*t15 - t18*t8
+    out[2, 0] = t0*t21 + t20*t8
+    out[2, 1] = t0*t20 - t21*t8
+    out[3, 0] = t0*t26 + t24*t8
+    out[3, 1] = t0*t24 - t26*t8
+    out[4, 0] = t0*t39 + t38*t8
+    out[4, 1] = t0*t38 - t39*t8
     out[5, 0] = t13*t8 + t7
     out[5, 1] = t0*t13 + t9
-    out[6, 0] = t0*t41 + t40*t8
-    out[6, 1] = t0*t40 - t41*t8
+    out[6, 0] = t0*t44 + t43*t8
+    out[6, 1] = t0*t43 - t44*t8
+    out[7, 0] = t0*t46 + t45*t8
+    out[7, 1] = t0*t45 - t46*t8
+    out[8, 0] = t0*t48 + t47*t8
+    out[8, 1] = t0*t47 - t48*t8
 
 
 # Total ops: 354
@@ -691,8 +704,9 @@ def sole_guards(th, p, out):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
 
-    Rolling -> toe pivot (c1 = psi_toe) where the second reaches 0 from above; heel pivot
-    (c1 = psi_heel) -> rolling where the first reaches 0 from below.  No reset: continuous.
+    The stance contact is s(clamp(theta1 - gamma, psi_heel, psi_toe)): rolling <-> toe pivot
+    (c1 = psi_toe) where the second crosses 0, rolling <-> heel pivot (c1 = psi_heel) where
+    the first crosses 0.  No reset: angles and rates are continuous there.
     """
     th1 = th[0]
     psi_heel = p[8]
@@ -1152,16 +1166,16 @@ def com_z_pivot(th, c1, p):
     return (m*(t0*(-t10*t17 - t18) - t13*(t16 + t17*t2)) + m*(t0*(-t17*math.cos(t19) - t18) - t13*(t16 + t17*math.sin(t19))) + mH*(t0*(-t12 + t2*t9) - t13*t16))/(2.0*m + mH)
 
 
-# Total ops: 186
+# Total ops: 214
 @nb.njit(cache=True, nogil=True)
 def points_pivot(th, c1, p, out):
-    """Positions [m] (world X, Z; rows POINT_NAMES): stance contact point, hip, stance-leg mass, swing-leg mass, swing foot point s(clamp(theta2 - gamma, psi_heel, psi_toe)) (the point that touches at heel-strike), centres of curvature of both soles at those points; stance leg pivoting on s(c1).
+    """Positions [m] (world X, Z; rows POINT_NAMES): stance contact point, hip, stance-leg mass, swing-leg mass, swing foot point s(clamp(theta2 - gamma, psi_heel, psi_toe)) (the point that touches at heel-strike), centres of curvature of both soles at those points, the legs' extended-coordinate reference points (l - rho0) d + e f; stance leg pivoting on s(c1).
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       c1: float  (rad: sole parameter of the stance leg's contact point s(c1))
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
-      out: float64[7, 2], filled in place
+      out: float64[9, 2], filled in place
 
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
@@ -1199,57 +1213,66 @@ def points_pivot(th, c1, p, out):
     t17 = c1*t13 + c1*t15 + rho0*t8 + t10 - t12 + t14*t8 + t16
     t18 = -t17
     t19 = math.cos(t6)
-    t20 = l - rho0 + t11
-    t21 = c1*t10 - c1*t12 + rho0*t9 - t13 + t14*t9 - t15 + t20
-    t22 = -t21
-    t23 = t19*t22
-    t24 = t18*t7 - t23
-    t25 = t18*t19 + t22*t7 + t4
-    t26 = -a + l
-    t27 = -t18*t7 + t23
-    t28 = -t19*t26 - t27
-    t29 = t25 + t26*t7
-    t30 = gamma - th2
-    t31 = math.cos(t30)
-    t32 = -t26*t31 - t27
-    t33 = math.sin(t30)
-    t34 = t25 + t26*t33
-    t35 = min(psi_toe, max(psi_heel, -t30))
-    t36 = math.sin(t35)
-    t37 = math.cos(t35)
-    t38 = rho1*t37
-    t39 = t11*t36
-    t40 = rho1*t36
-    t41 = rho2*(t35*t35)
-    t42 = t11*t37
-    t43 = rho0*t36 + t16 + t35*t40 + t35*t42 + t36*t41 + t38 - t39
-    t44 = rho0*t37 + t20 + t35*t38 - t35*t39 + t37*t41 - t40 - t42
-    t45 = t24 - t31*t44 + t33*t43
-    t46 = t25 + t31*t43 + t33*t44
-    t47 = c1*rho1 + rho0 + t14
-    t48 = t17 - t47*t8
-    t49 = t21 - t47*t9
-    t50 = -t19*t49 + t24 + t48*t7
-    t51 = t19*t48 + t25 + t49*t7
-    t52 = rho0 + rho1*t35 + t41
-    t53 = -t36*t52 + t43
-    t54 = -t37*t52 + t44
-    t55 = t24 - t31*t54 + t33*t53
-    t56 = t25 + t31*t53 + t33*t54
+    t20 = l - rho0
+    t21 = t11 + t20
+    t22 = c1*t10 - c1*t12 + rho0*t9 - t13 + t14*t9 - t15 + t21
+    t23 = -t22
+    t24 = t19*t23
+    t25 = t18*t7 - t24
+    t26 = t18*t19 + t23*t7 + t4
+    t27 = -a + l
+    t28 = -t18*t7 + t24
+    t29 = -t19*t27 - t28
+    t30 = t26 + t27*t7
+    t31 = gamma - th2
+    t32 = math.cos(t31)
+    t33 = -t27*t32 - t28
+    t34 = math.sin(t31)
+    t35 = t26 + t27*t34
+    t36 = min(psi_toe, max(psi_heel, -t31))
+    t37 = math.sin(t36)
+    t38 = math.cos(t36)
+    t39 = rho1*t38
+    t40 = t11*t37
+    t41 = rho1*t37
+    t42 = rho2*(t36*t36)
+    t43 = t11*t38
+    t44 = rho0*t37 + t16 + t36*t41 + t36*t43 + t37*t42 + t39 - t40
+    t45 = rho0*t38 + t21 + t36*t39 - t36*t40 + t38*t42 - t41 - t43
+    t46 = t25 - t32*t45 + t34*t44
+    t47 = t26 + t32*t44 + t34*t45
+    t48 = c1*rho1 + rho0 + t14
+    t49 = t17 - t48*t8
+    t50 = t22 - t48*t9
+    t51 = -t19*t50 + t25 + t49*t7
+    t52 = t19*t49 + t26 + t50*t7
+    t53 = rho0 + rho1*t36 + t42
+    t54 = -t37*t53 + t44
+    t55 = -t38*t53 + t45
+    t56 = t25 - t32*t55 + t34*t54
+    t57 = t26 + t32*t54 + t34*t55
+    t58 = e*t7 - t19*t20 + t25
+    t59 = e*t19 + t20*t7 + t26
+    t60 = e*t34 - t20*t32 + t25
+    t61 = e*t32 + t20*t34 + t26
     out[0, 0] = t0*t4
     out[0, 1] = -t4*t5
-    out[1, 0] = t0*t25 + t24*t5
-    out[1, 1] = t0*t24 - t25*t5
-    out[2, 0] = t0*t29 + t28*t5
-    out[2, 1] = t0*t28 - t29*t5
-    out[3, 0] = t0*t34 + t32*t5
-    out[3, 1] = t0*t32 - t34*t5
-    out[4, 0] = t0*t46 + t45*t5
-    out[4, 1] = t0*t45 - t46*t5
-    out[5, 0] = t0*t51 + t5*t50
-    out[5, 1] = t0*t50 - t5*t51
-    out[6, 0] = t0*t56 + t5*t55
-    out[6, 1] = t0*t55 - t5*t56
+    out[1, 0] = t0*t26 + t25*t5
+    out[1, 1] = t0*t25 - t26*t5
+    out[2, 0] = t0*t30 + t29*t5
+    out[2, 1] = t0*t29 - t30*t5
+    out[3, 0] = t0*t35 + t33*t5
+    out[3, 1] = t0*t33 - t35*t5
+    out[4, 0] = t0*t47 + t46*t5
+    out[4, 1] = t0*t46 - t47*t5
+    out[5, 0] = t0*t52 + t5*t51
+    out[5, 1] = t0*t51 - t5*t52
+    out[6, 0] = t0*t57 + t5*t56
+    out[6, 1] = t0*t56 - t5*t57
+    out[7, 0] = t0*t59 + t5*t58
+    out[7, 1] = t0*t58 - t5*t59
+    out[8, 0] = t0*t61 + t5*t60
+    out[8, 1] = t0*t60 - t5*t61
 
 
 # Total ops: 680

@@ -7,15 +7,24 @@ derive/convex_sole.py: s(psi) = l d + e f + int_0^psi rho(u)(cos u f - sin u d) 
 with rho = rho0 + rho1 psi + rho2 psi^2, psi the leg's tilt from the ground
 normal (psi = theta - gamma), for psi in [psi_heel, psi_toe].
 
-Modes of the stance leg:
-* rolling (kernels without suffix): the contact is the sole point s(psi1),
-  psi1 = theta1 - gamma; the contact advances along the slope by the arc
-  length int rho dpsi.
-* pivot (suffix _pivot, extra argument c1): the stance leg turns about the
-  body point s(c1) fixed on the ground, c1 = psi_toe after the contact reached
-  the toe end, c1 = psi_heel after landing on the heel end.  Rolling <-> pivot
-  switches where psi1 = c1 are continuous in angles and rates (both modes turn
-  the leg about the same instantaneous centre there), so they need no reset.
+Modes of the stance leg.  Its contact point is always s(clamp(psi1, psi_heel,
+psi_toe)), psi1 = theta1 - gamma (the lowest point of a convex sole), so the
+mode follows from the configuration:
+* rolling (kernels without suffix), psi_heel <= psi1 <= psi_toe: the contact is
+  the sole point s(psi1) and advances along the slope by the arc length
+  int rho dpsi;
+* pivot (suffix _pivot, extra argument c1): the leg turns about its body point
+  s(c1) fixed on the ground: c1 = psi_toe for psi1 > psi_toe (the rolling
+  contact reached the toe end), c1 = psi_heel for psi1 < psi_heel (after a
+  landing on the heel end, until the sole comes down onto the ground at
+  psi1 = psi_heel and rolls).  A pivot with psi1 on the inner side of c1 would
+  push the sole into the ground, so the leg rolls there.
+Switches at psi1 = c1 are continuous in angles and rates (both modes turn the
+leg about the same instantaneous centre there): no reset; sole_guards gives
+them.  A heel-strike lands leg 2 on s(c2), c2 = clamp(theta2 - gamma,
+psi_heel, psi_toe): impact_blocks_pivot(th, c1, c2) covers every combination
+and equals impact_blocks_at when both contacts lie on the soles; afterwards
+leg 2 is the stance leg in the mode its tilt gives.
 
 Origin of positions (both modes): the contact point the stance sole would
 have when rolled to theta1 = 0 (for the compass: the contact point at
@@ -98,6 +107,8 @@ def landmarks(ps, pw, pivot=None, swing_at=None):
         swing=body_point(hip, pw, sole_f(sw), sole_d(sw)),
         centre1=centre,
         centre2=body_point(hip, pw, *centre_offsets(sw)),
+        ref1=body_point(hip, ps, e, l - rho0),
+        ref2=body_point(hip, pw, e, l - rho0),
     )
 
 
@@ -135,9 +146,9 @@ def clamp_to_sole(x):
 
 
 def points_matrix(pivot=None):
-    """Rows stance_foot, hip, stance_mass, swing_mass, swing_foot, stance_centre, swing_centre (world X, Z)."""
+    """Rows POINT_NAMES (world X, Z)."""
     P = landmarks(psi1, psi2, pivot, swing_at=clamp_to_sole(psi2))
-    keys = ("contact", "hip", "m1", "m2", "swing", "centre1", "centre2")
+    keys = ("contact", "hip", "m1", "m2", "swing", "centre1", "centre2", "ref1", "ref2")
     return sp.Matrix([list(to_world(P[k]).T) for k in keys])
 
 
@@ -227,8 +238,7 @@ def _embedding(stance_first, pivot=None):
     """dq/dtheta along a stance motion: leg 1 (stance_first) or leg 2 on the ground."""
     ps, pw = (psi1, psi2) if stance_first else (psi2, psi1)
     P = landmarks(ps, pw, pivot)
-    ref = [to_world(body_point(P["hip"], x, e, l - rho0)) for x in (ps, pw)]
-    r1, r2 = ref if stance_first else ref[::-1]
+    r1, r2 = (to_world(P[k]) for k in (("ref1", "ref2") if stance_first else ("ref2", "ref1")))
     q = sp.Matrix([r1[0], r1[1], psi1 + gamma, r2[0], r2[1], psi2 + gamma])
     return q.jacobian(PSI)
 
@@ -245,7 +255,17 @@ def level(ex):
 
 # ---------------------------------------------------------------- kernels
 TITLE = "Compass biped with general convex feet (offset arcs, variable curvature, finite soles): stance and heel-strike kernels."
-POINT_NAMES = ("stance_foot", "hip", "stance_mass", "swing_mass", "swing_foot", "stance_centre", "swing_centre")
+POINT_NAMES = (
+    "stance_foot",  # the stance contact point, on the ground
+    "hip",
+    "stance_mass",
+    "swing_mass",
+    "swing_foot",  # the swing sole's lowest point s(clamp(theta2 - gamma, psi_heel, psi_toe))
+    "stance_centre",  # centres of curvature of the soles at those two points
+    "swing_centre",
+    "stance_ref",  # the extended-coordinate reference points (l - rho0) d + e f
+    "swing_ref",
+)
 
 
 def layout() -> dict:
