@@ -13,6 +13,10 @@ from derive.models import convex as C
 
 _PSI = sp.Symbol("psi", real=True)
 P_UNITS = "kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2"
+ORIGIN = (
+    "Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to "
+    "theta1 = 0 (the compass' contact point at theta1 = 0)."
+)
 PIVOT_NOTE = (
     "Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground\n"
     "(c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a\n"
@@ -32,7 +36,7 @@ def _th(ex):
 def _stance_kernels(L, pts, sfx, args, note):
     th, dth, ddth, p = args["th"], args["dth"], args["ddth"], args["p"]
     extra = [args["c1"]] if sfx else []
-    notes = [note] if note else []
+    notes = [ORIGIN] + ([note] if note else [])
     mode = "pivoting on s(c1)" if sfx else "rolling"
     spec = [
         ("mass_matrix", f"Inertia matrix M(theta) [kg m^2], stance leg {mode}.", [th], L["M"]),
@@ -40,7 +44,7 @@ def _stance_kernels(L, pts, sfx, args, note):
         ("gravity", f"Gravity term g(theta) = dV/dtheta [N m], stance leg {mode}.", [th], L["g"]),
         (
             "energy",
-            f"Total mechanical energy E = T + V [J], stance leg {mode}; V = 0 at height Z = 0 (origin: module docstring).",
+            f"Total mechanical energy E = T + V [J], stance leg {mode}; V = 0 at height Z = 0.",
             [th, dth],
             L["E"],
         ),
@@ -163,13 +167,13 @@ def build():
         Kernel("ext_mass_matrix", "M-bar(q) (6 x 6) [kg, kg m, kg m^2]: each leg a free body with half the hip mass.", [th, p], Mbar, notes=[ref]),
         Kernel(
             "impact_jacobian",
-            "J_I(q) (4 x 6): hips joined; leg 2's sole point s(theta2 - gamma) (its contact) at rest.",
+            "J_I(q) (4 x 6) [1; m in the theta columns]: hips joined; leg 2's sole point s(theta2 - gamma) (its contact) at rest.",
             [th, p],
             C.impact_jacobian(),
             notes=[ref],
         ),
-        Kernel("pre_impact_map", "H(q) (6 x 2): dq^- = H dtheta^-, leg 1 rolling.", [th, p], _th(H), notes=[ref]),
-        Kernel("post_impact_basis", "H+(q) (6 x 2): dq^+ = H+ w^+, leg 2 rolling; J_I H+ = 0.", [th, p], _th(Hp), notes=[ref]),
+        Kernel("pre_impact_map", "H(q) (6 x 2) [m in the x, z rows; 1 in the theta rows]: dq^- = H dtheta^-, leg 1 rolling.", [th, p], _th(H), notes=[ref]),
+        Kernel("post_impact_basis", "H+(q) (6 x 2) [m; 1]: dq^+ = H+ w^+, leg 2 rolling; J_I H+ = 0.", [th, p], _th(Hp), notes=[ref]),
         Kernel(
             "impact_blocks_at",
             "Blocks [Mpre, A, B] [kg m^2] of the null-space impact at theta, both legs rolling on their soles.",
@@ -179,21 +183,21 @@ def build():
         ),
         Kernel(
             "impact_jacobian_pivot",
-            "J_I(q) (4 x 6): hips joined; leg 2's body point s(c2) at rest (landing on the heel or toe end).",
+            "J_I(q) (4 x 6) [1; m in the theta columns]: hips joined; leg 2's body point s(c2) at rest (landing on the heel or toe end).",
             [th, c2a, p],
             C.impact_jacobian(landing=C.c2),
             notes=[ref, "At c2 = theta2 - gamma it equals impact_jacobian."],
         ),
         Kernel(
             "pre_impact_map_pivot",
-            "H(q) (6 x 2): dq^- = H dtheta^-, leg 1 pivoting on its sole point s(c1).",
+            "H(q) (6 x 2) [m; 1]: dq^- = H dtheta^-, leg 1 pivoting on its sole point s(c1).",
             [th, c1a, p],
             _th(Hv),
             notes=[ref, "At c1 = theta1 - gamma it equals pre_impact_map (same instantaneous centre)."],
         ),
         Kernel(
             "post_impact_basis_pivot",
-            "H+(q) (6 x 2): dq^+ = H+ w^+, leg 2 pivoting on its sole point s(c2); impact_jacobian_pivot H+ = 0.",
+            "H+(q) (6 x 2) [m; 1]: dq^+ = H+ w^+, leg 2 pivoting on its sole point s(c2); impact_jacobian_pivot H+ = 0.",
             [th, c2a, p],
             _th(Hpv),
             notes=[ref],

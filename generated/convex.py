@@ -53,6 +53,8 @@ def mass_matrix(th, p, out):
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2, 2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -95,6 +97,8 @@ def bias(th, dth, p, out):
       dth: float64[2] = [dth1, dth2]  (rad/s)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -159,6 +163,8 @@ def gravity(th, p, out):
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -191,13 +197,15 @@ def gravity(th, p, out):
 # Total ops: 127
 @nb.njit(cache=True, nogil=True)
 def energy(th, dth, p):
-    """Total mechanical energy E = T + V [J], stance leg rolling; V = 0 at height Z = 0 (origin: module docstring).
+    """Total mechanical energy E = T + V [J], stance leg rolling; V = 0 at height Z = 0.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       dth: float64[2] = [dth1, dth2]  (rad/s)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -252,6 +260,8 @@ def com_x(th, p):
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -291,6 +301,8 @@ def com_x_dot(th, dth, p):
       dth: float64[2] = [dth1, dth2]  (rad/s)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -330,6 +342,8 @@ def com_z(th, p):
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -368,6 +382,8 @@ def points(th, p, out):
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[9, 2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -460,6 +476,8 @@ def contact_force(th, dth, ddth, p, out):
       ddth: float64[2] = [ddth1, ddth2]  (rad/s^2)
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
     """
     th1 = th[0]
     th2 = th[1]
@@ -779,6 +797,8 @@ def mass_matrix_pivot(th, c1, p, out):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2, 2], filled in place
 
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
+
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
     landing on the heel end).  At theta1 - gamma = c1 positions, rates, M, E, X_g
@@ -836,6 +856,8 @@ def bias_pivot(th, dth, c1, p, out):
       c1: float  (rad: sole parameter of the stance leg's contact point s(c1))
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
 
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
@@ -910,6 +932,8 @@ def gravity_pivot(th, c1, p, out):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
 
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
+
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
     landing on the heel end).  At theta1 - gamma = c1 positions, rates, M, E, X_g
@@ -951,7 +975,7 @@ def gravity_pivot(th, c1, p, out):
 # Total ops: 148
 @nb.njit(cache=True, nogil=True)
 def energy_pivot(th, dth, c1, p):
-    """Total mechanical energy E = T + V [J], stance leg pivoting on s(c1); V = 0 at height Z = 0 (origin: module docstring).
+    """Total mechanical energy E = T + V [J], stance leg pivoting on s(c1); V = 0 at height Z = 0.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -959,6 +983,8 @@ def energy_pivot(th, dth, c1, p):
       c1: float  (rad: sole parameter of the stance leg's contact point s(c1))
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
 
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
@@ -1026,6 +1052,8 @@ def com_x_pivot(th, c1, p):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
 
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
+
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
     landing on the heel end).  At theta1 - gamma = c1 positions, rates, M, E, X_g
@@ -1077,6 +1105,8 @@ def com_x_dot_pivot(th, dth, c1, p):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
 
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
+
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
     landing on the heel end).  At theta1 - gamma = c1 positions, rates, M, E, X_g
@@ -1127,6 +1157,8 @@ def com_z_pivot(th, c1, p):
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
     Returns a float.
 
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
+
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
     landing on the heel end).  At theta1 - gamma = c1 positions, rates, M, E, X_g
@@ -1176,6 +1208,8 @@ def points_pivot(th, c1, p, out):
       c1: float  (rad: sole parameter of the stance leg's contact point s(c1))
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[9, 2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
 
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
@@ -1287,6 +1321,8 @@ def contact_force_pivot(th, dth, ddth, c1, p, out):
       c1: float  (rad: sole parameter of the stance leg's contact point s(c1))
       p: float64[13] = [mH, m, l, a, e, rho0, rho1, rho2, psi_heel, psi_toe, g, gamma, I]  (kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2)
       out: float64[2], filled in place
+
+    Origin (X = Z = 0): where the stance contact point would be if the stance sole rolled to theta1 = 0 (the compass' contact point at theta1 = 0).
 
     Pivot mode: the stance leg turns about its sole point s(c1) fixed on the ground
     (c1 = psi_toe once the rolling contact reached the toe end, psi_heel after a
@@ -1590,7 +1626,7 @@ def ext_mass_matrix(th, p, out):
 # Total ops: 63
 @nb.njit(cache=True, nogil=True)
 def impact_jacobian(th, p, out):
-    """J_I(q) (4 x 6): hips joined; leg 2's sole point s(theta2 - gamma) (its contact) at rest.
+    """J_I(q) (4 x 6) [1; m in the theta columns]: hips joined; leg 2's sole point s(theta2 - gamma) (its contact) at rest.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -1650,7 +1686,7 @@ def impact_jacobian(th, p, out):
 # Total ops: 68
 @nb.njit(cache=True, nogil=True)
 def pre_impact_map(th, p, out):
-    """H(q) (6 x 2): dq^- = H dtheta^-, leg 1 rolling.
+    """H(q) (6 x 2) [m in the x, z rows; 1 in the theta rows]: dq^- = H dtheta^-, leg 1 rolling.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -1703,7 +1739,7 @@ def pre_impact_map(th, p, out):
 # Total ops: 68
 @nb.njit(cache=True, nogil=True)
 def post_impact_basis(th, p, out):
-    """H+(q) (6 x 2): dq^+ = H+ w^+, leg 2 rolling; J_I H+ = 0.
+    """H+(q) (6 x 2) [m; 1]: dq^+ = H+ w^+, leg 2 rolling; J_I H+ = 0.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -1859,7 +1895,7 @@ def impact_blocks_at(th, p, out):
 # Total ops: 56
 @nb.njit(cache=True, nogil=True)
 def impact_jacobian_pivot(th, c2, p, out):
-    """J_I(q) (4 x 6): hips joined; leg 2's body point s(c2) at rest (landing on the heel or toe end).
+    """J_I(q) (4 x 6) [1; m in the theta columns]: hips joined; leg 2's body point s(c2) at rest (landing on the heel or toe end).
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -1922,7 +1958,7 @@ def impact_jacobian_pivot(th, c2, p, out):
 # Total ops: 87
 @nb.njit(cache=True, nogil=True)
 def pre_impact_map_pivot(th, c1, p, out):
-    """H(q) (6 x 2): dq^- = H dtheta^-, leg 1 pivoting on its sole point s(c1).
+    """H(q) (6 x 2) [m; 1]: dq^- = H dtheta^-, leg 1 pivoting on its sole point s(c1).
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)
@@ -1982,7 +2018,7 @@ def pre_impact_map_pivot(th, c1, p, out):
 # Total ops: 87
 @nb.njit(cache=True, nogil=True)
 def post_impact_basis_pivot(th, c2, p, out):
-    """H+(q) (6 x 2): dq^+ = H+ w^+, leg 2 pivoting on its sole point s(c2); impact_jacobian_pivot H+ = 0.
+    """H+(q) (6 x 2) [m; 1]: dq^+ = H+ w^+, leg 2 pivoting on its sole point s(c2); impact_jacobian_pivot H+ = 0.
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle, from the true vertical)

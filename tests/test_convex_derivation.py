@@ -269,6 +269,64 @@ def test_energy_rate_is_zero_at_random_states():
         assert abs(dE) < 1e-6 * (1 + abs(K.energy(x[:2], x[2:], v)))
 
 
+@pytest.mark.parametrize("mode", ["rolling", "pivot"])
+def test_contact_force_is_momentum_rate_plus_weight(mode):
+    """F = M_total (a_com + g z-hat), a_com by a second time difference of the reference CoM along
+    theta(t) = theta + t dtheta + t^2/2 ddtheta (any ddtheta: the kernel takes it as an argument)."""
+    rng = np.random.default_rng(21)
+    for _ in range(3):
+        p = draw(rng, "curved")
+        v = p.vector()
+        th, dth, ddth = p.gamma + rng.uniform(-0.4, 0.4, 2), rng.uniform(-2, 2, 2), rng.uniform(-5, 5, 2)
+        c1 = None if mode == "rolling" else th[0] - p.gamma + 0.15
+
+        def com(t):
+            G = ref.geometry(p, th + t * dth + 0.5 * t * t * ddth, c1)
+            return (p.m_H * G.hip + p.m * (G.m1 + G.m2)) / p.M
+
+        h = 1e-4
+        acc = (com(h) - 2 * com(0) + com(-h)) / h**2
+        F = p.M * (acc + [0, p.g])
+        t_dir, n_dir = ref.slope(p)
+        got = call(K, "contact_force", th, dth, ddth, v) if c1 is None else call(
+            K, "contact_force_pivot", th, dth, ddth, c1, v)
+        close(got, [t_dir @ F, n_dir @ F], 1e-6)
+
+
+def test_kernels_equal_lambdify_of_their_expressions():
+    """Each generated kernel against sympy.lambdify of the expression it was emitted from."""
+    import sympy as sp
+
+    from derive.convex_kernels import build
+
+    rng = np.random.default_rng(5)
+    for k in build():
+        for _ in range(3):
+            vals, args = {}, []
+            for a in k.args:
+                if a.is_scalar:
+                    x = rng.uniform(0.05, 0.7)
+                    vals[a.symbols] = x
+                elif a.name == "p":
+                    x = draw(rng, "curved").vector()
+                    vals.update(zip(a.symbols, x))
+                else:
+                    x = rng.uniform(-0.8, 0.8, len(a.symbols))
+                    vals.update(zip(a.symbols, x))
+                args.append(x)
+            syms = list(vals)
+            want = np.array(sp.lambdify(syms, k.expr, "numpy")(*[vals[q] for q in syms]), dtype=float)
+            fn = getattr(K, k.name)
+            if isinstance(k.expr, (list, tuple, sp.MatrixBase)):
+                got = np.empty(want.shape if not isinstance(k.expr, sp.MatrixBase) or k.expr.shape[1] > 1
+                               else (k.expr.shape[0],))
+                fn(*args, got)
+                want = want.reshape(got.shape)
+            else:
+                got = fn(*args)
+            np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11, err_msg=k.name)
+
+
 # ----------------------------------------------------------------- (d) geometry and guards
 def test_sole_point_closed_form_equals_quadrature():
     p = ConvexFootParams(e=0.07, rho0=0.3, rho1=-0.12, rho2=0.25, psi_heel=-1.2, psi_toe=1.2)

@@ -279,7 +279,7 @@ def layout() -> dict:
 
 
 def kernels():
-    """Every kernel of generated/convex.py, in file order (see derive/models/convex_kernels.py)."""
+    """Every kernel of generated/convex.py, in file order (derive/convex_kernels.py)."""
     from derive.convex_kernels import build
 
     return build()
