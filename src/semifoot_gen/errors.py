@@ -2,7 +2,11 @@
 
 
 class ParameterError(ValueError):
-    """Unphysical or malformed parameters; the message lists every problem."""
+    """Unphysical or malformed parameters; the message lists every problem, ``.problems`` holds them one by one."""
+
+    def __init__(self, message, problems=None):
+        super().__init__(message)
+        self.problems = list(problems) if problems is not None else [str(message)]
 
 
 class InputError(ValueError):
@@ -19,3 +23,11 @@ class WalkingError(RuntimeError):
     def __init__(self, message, result=None):
         super().__init__(message)
         self.result = result
+
+
+class CapabilityError(TypeError):
+    """The model has no such capability (e.g. no knee-strike); the message names both."""
+
+
+class OutputError(OSError):
+    """An output file or folder could not be written (``filename`` names it); the old file, if any, is intact."""
