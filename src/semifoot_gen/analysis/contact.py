@@ -64,8 +64,6 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     trailing foot's contact point moves away from the ground as fast as its
     foot centre does, taken from dq+ = H+ w+ of the two-link impact model.
     """
-    from semifoot_gen._kernels import compass as KC
-
     if not gait.converged:
         raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
     model = model_of(params)
@@ -75,7 +73,8 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     J = tr.impacts.ground_impulse(params.gamma)
     two_link = model.impact_model(params if impact_params is None else impact_params)
     Hp = np.empty((6, 2))
-    KC.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
+    # the impact model's own kernels (the two-link compass model, or the convex model itself)
+    model_of(two_link).kernels.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
     w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
     v_trailing = (Hp @ w)[0:2]
     n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])

@@ -107,8 +107,12 @@ class Trajectory:
 
 def events_of(model, EV) -> Events:
     n = model.n_state
-    kinds = np.array([model.events[int(m)] for m in EV[:, L.EV_MODE]], dtype=object).astype(str)
     y0 = L.EV_Y
+    if model.event_kind is None:
+        names = [model.events[int(m)] for m in EV[:, L.EV_MODE]]
+    else:
+        names = [model.event_kind(int(r[L.EV_MODE]), r[-1]) for r in EV]
+    kinds = np.array(names, dtype=object).astype(str)
     return Events(kinds, EV[:, L.EV_T].copy(), EV[:, L.EV_STEP].astype(int), EV[:, y0 : y0 + n].copy(),
                   EV[:, y0 + n : y0 + 2 * n].copy(), EV[:, y0 + 2 * n].copy(), EV[:, y0 + 2 * n + 1 :].copy())
 

@@ -45,6 +45,8 @@ class HybridModel:
     check_state     model-specific checks of a start state (raises InputError), or None
     walk_problems   params -> list of reasons these parameters cannot walk, or None
     capabilities    name -> implementation (impact_matrix, heel_strike, knee_strike, ...)
+    event_kind      (mode, aux[-1]) -> event name, for models whose modes end in one of several
+                    events (the reset writes a code in the last aux slot); None: ``events[mode]``
     """
 
     name: str
@@ -66,6 +68,7 @@ class HybridModel:
     check_state: Callable | None = None  # extra checks of a start state (raises InputError)
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
     capabilities: dict = dataclasses.field(default_factory=dict)
+    event_kind: Callable | None = None  # (mode, last aux entry) -> event name (competing events of a mode)
     description: str = ""
 
     @property

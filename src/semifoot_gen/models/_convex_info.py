@@ -1,0 +1,56 @@
+"""Search starts, anchors, walk problems and capabilities of the convex-foot model (models/convex.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from semifoot_gen.impact import convex as IC
+
+UNBOUNDED = dict(psi_heel=-0.5 * math.pi, psi_toe=0.5 * math.pi)
+
+
+def delta(params) -> float:
+    """Offset angle of an offset arc, atan2(e, l - rho0) [rad]: the heel-strike is at theta1 + theta2 = 2 (gamma + delta)."""
+    return math.atan2(params.e, params.l - params.rho0)
+
+
+def guesses(params, controller) -> list:
+    """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the compass gaits of Table I, shifted by delta."""
+    g = params.gamma + delta(params)
+    return [np.array([g - a, w1, w2]) for a, w1, w2 in
+            ((0.27, 1.1, 0.38), (0.2, 1.0, 0.3), (0.35, 1.3, 0.5), (0.15, 0.8, 0.1), (0.3, 1.5, 0.8))]
+
+
+def anchors(params, controller) -> list:
+    """The paper's foot (e = rho1 = rho2 = 0, unbounded sole) whose gaits the guesses find, to continue from."""
+    from semifoot_gen.controllers import UVPDW
+
+    paper = params.replace(e=0.0, rho1=0.0, rho2=0.0, **UNBOUNDED)
+    if controller.name == "uvpdw":
+        c = UVPDW(phi=0.02, singular_threshold=controller.singular_threshold)
+        return [(paper.replace(rho0=min(0.3, params.l), gamma=0.0), c), (paper.replace(gamma=0.0), c)]
+    return [(paper, controller), (paper.replace(rho0=0.0), controller),
+            (paper.replace(rho0=0.0, gamma=math.radians(3.0)), controller)]
+
+
+def walk_problems(params) -> list:
+    problems = []
+    if params.m == 0.0 and params.I == 0.0:
+        problems.append("walking needs massive legs (m > 0 or I > 0): the stance dynamics and the heel-strike are singular otherwise")
+    if params.rho0 == params.l and params.e == 0.0 and params.rho1 == 0.0 and params.rho2 == 0.0:
+        problems.append("rho0 = l with e = 0 is a sole centred on the hip: the swing foot never leaves the ground")
+    return problems
+
+
+def capabilities() -> dict:
+    return {
+        "heel_strike": IC.heel_strike,
+        "impact_matrix": IC.impact_matrix,
+        "impact_singular_values": IC.impact_singular_values,
+        "strike_configuration": IC.strike_configuration,
+        "heel_strike_contacts": IC.heel_strike_contacts,
+        "contact_force": True,
+        "clearance": True,
+    }

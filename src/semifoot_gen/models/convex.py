@@ -1,0 +1,262 @@
+"""The compass biped with general convex feet (issue 9) as a hybrid model.
+
+Modes (stance leg 1; psi1 = theta1 - gamma its tilt from the slope normal):
+
+0. rolling: the stance sole rolls on s(psi1) (generated kernels mass_matrix, bias);
+1. toe_pivot: psi1 reached psi_toe, the leg turns about its toe end s(psi_toe) as a point foot;
+2. heel_pivot: psi1 < psi_heel (the foot landed on its heel end), the leg turns about s(psi_heel).
+
+Every mode has one guard, the minimum of its components:
+
+* the sole end switches (zero-jump resets, angles and rates continuous, recorded
+  as events "toe_pivot" (rolling -> 1), "heel_pivot" (rolling -> 2) and
+  "sole_roll" (1 or 2 -> rolling)): psi_toe - psi1 and psi1 - psi_heel while
+  rolling, psi1 - psi_toe in mode 1, psi_heel - psi1 in mode 2;
+* the heel-strike: the swing sole's clearance (swing_clearance_finite, the
+  stance leg on s(c1)) divided by 2 sin(theta_H / 2) > 0, so the mid-stance
+  root theta_H = 0 is gone; armed while theta_H = theta1 - theta2 > 2 min_alpha
+  (else this component is +1).  Offset arcs: zero on theta1 + theta2 =
+  2 gamma + 2 delta, tan delta = e / (l - rho0).
+
+The arming sits in the guard, so ``check`` only stops falls (|theta_i - gamma|
+>= pi/2).  A heel-strike located where the armed clearance was already
+negative (the swing foot under the ground when the guard arms) stops the run:
+"foot_below_ground".
+
+Reset of the heel-strike: impact/convex.py (eqs. 10-15 at the actual
+configuration; the second half of the engine vector holds the impact
+parameters); the legs swap; the aux record is [Delta E, lambda_I (4),
+contact code (0 sole, 1 heel end, 2 toe end)]; switch events record their
+code 3 (toe_pivot), 4 (heel_pivot), 5 (sole_roll).  Section: just after the
+heel-strike, on the guard: x = (theta1+, dtheta1+, dtheta2+), theta2+ from
+impact/convex.py: solve_theta2.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from semifoot_gen._kernels import convex as K
+from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
+from semifoot_gen.impact import convex as IC
+from semifoot_gen.models import _convex_info as INFO
+from semifoot_gen.models.base import HybridModel
+from semifoot_gen.models.registry import register
+
+NP = K.N_PARAMS
+HALF_PI = 0.5 * math.pi
+TH1, TH2, W1, W2 = K.X_THETA1, K.X_THETA2, K.X_DTHETA1, K.X_DTHETA2
+ROLLING, TOE, HEEL = 0, 1, 2
+EV_TOE, EV_HEEL, EV_ROLL = 3, 4, 5
+RESET_BELOW = -1
+BELOW_TOL = 1e-9  # [m] a located heel-strike with a more negative reduced clearance is a jump at arming
+
+
+@nb.njit(cache=True, nogil=True)
+def contact_of(mode, y, p):
+    """Sole parameter c1 [rad] of the stance contact in this mode."""
+    if mode == TOE:
+        return p[K.P_PSI_TOE]
+    if mode == HEEL:
+        return p[K.P_PSI_HEEL]
+    return y[TH1] - p[K.P_GAMMA]
+
+
+@nb.njit(cache=True, nogil=True)
+def mode_of(y, p):
+    psi = y[TH1] - p[K.P_GAMMA]
+    if psi < p[K.P_PSI_HEEL]:
+        return HEEL
+    if psi > p[K.P_PSI_TOE]:
+        return TOE
+    return ROLLING
+
+
+@nb.njit(cache=True, nogil=True)
+def hip_torque(mode, y, p, c):
+    """u_H [N m]: 0 (passive), a constant, or eq. (4) with this model's X_g; NaN where singular."""
+    if c[L.C_KIND] == L.KIND_PASSIVE:
+        return 0.0
+    if c[L.C_KIND] == L.KIND_TORQUE:
+        return c[L.C_GAIN]
+    dthH = y[W1] - y[W2]
+    if abs(dthH) < c[L.C_SINGULAR]:
+        return math.nan
+    th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+    if mode == ROLLING:
+        vx = K.com_x_dot(th, w, p)
+    else:
+        vx = K.com_x_dot_pivot(th, w, contact_of(mode, y, p), p)
+    return c[L.C_GAIN] * vx / dthH
+
+
+@nb.njit(cache=True, nogil=True)
+def accel(mode, y, p, c, dy):
+    """dy = f(y) of the mode's stance dynamics; 0 or layout.ABORT_SINGULAR."""
+    M = np.empty((2, 2))
+    b = np.empty(2)
+    th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+    if mode == ROLLING:
+        K.mass_matrix(th, p, M)
+        K.bias(th, w, p, b)
+    else:
+        c1 = contact_of(mode, y, p)
+        K.mass_matrix_pivot(th, c1, p, M)
+        K.bias_pivot(th, w, c1, p, b)
+    u = hip_torque(mode, y, p, c)
+    if not math.isfinite(u):
+        return L.ABORT_SINGULAR
+    r0 = u - b[0]
+    r1 = -u - b[1]
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    dy[TH1] = y[W1]
+    dy[TH2] = y[W2]
+    dy[W1] = (M[1, 1] * r0 - M[0, 1] * r1) / det
+    dy[W2] = (M[0, 0] * r1 - M[1, 0] * r0) / det
+    return 0
+
+
+@nb.njit(cache=True, nogil=True)
+def strike_gap(mode, y, p, c):
+    """The heel-strike component of the guard: reduced clearance [m] when armed, else 1."""
+    if y[TH1] - y[TH2] <= 2.0 * c[L.C_MIN_ALPHA]:
+        return 1.0
+    return IC.reduced_clearance(y[TH1 : TH2 + 1], contact_of(mode, y, p), p)
+
+
+@nb.njit(cache=True, nogil=True)
+def switch_gap(mode, y, p):
+    """The sole-end component of the guard [rad] (see the module docstring)."""
+    psi = y[TH1] - p[K.P_GAMMA]
+    if mode == TOE:
+        return psi - p[K.P_PSI_TOE]
+    if mode == HEEL:
+        return p[K.P_PSI_HEEL] - psi
+    return min(p[K.P_PSI_TOE] - psi, psi - p[K.P_PSI_HEEL])
+
+
+@nb.cfunc(L.RHS_SIG, cache=True)
+def rhs(mode, t, y, p, c, dy):
+    return accel(mode, y, p, c, dy)
+
+
+@nb.cfunc(L.GUARD_SIG, cache=True)
+def guard(mode, t, y, p, c):
+    return min(switch_gap(mode, y, p), strike_gap(mode, y, p, c))
+
+
+@nb.cfunc(L.CHECK_SIG, cache=True)
+def check(mode, t, y, p, c):
+    gam = p[K.P_GAMMA]
+    if abs(y[TH1] - gam) >= HALF_PI or abs(y[TH2] - gam) >= HALF_PI:
+        return L.CHECK_FELL
+    return 1
+
+
+@nb.njit(cache=True, nogil=True)
+def _switch(mode, y, p, y_new, aux):
+    SM.put(y_new, 0, y)
+    if mode != ROLLING:
+        aux[5] = EV_ROLL
+        return ROLLING
+    psi = y[TH1] - p[K.P_GAMMA]
+    if p[K.P_PSI_TOE] - psi < psi - p[K.P_PSI_HEEL]:
+        aux[5] = EV_TOE
+        return TOE
+    aux[5] = EV_HEEL
+    return HEEL
+
+
+@nb.cfunc(L.RESET_SIG, cache=True)
+def reset(mode, t, y, p, c, y_new, aux):
+    if mode == L.ENTRY:
+        SM.put(y_new, 0, y)
+        return mode_of(y_new, p)
+    sg = strike_gap(mode, y, p, c)
+    if switch_gap(mode, y, p) < sg:
+        return _switch(mode, y, p, y_new, aux)
+    if sg < -BELOW_TOL:
+        return RESET_BELOW
+    th = y[TH1 : TH2 + 1].copy()
+    dth = y[W1 : W2 + 1].copy()
+    pi = p[NP:]
+    dthp, dE, lam = IC.impact_core(th, dth, contact_of(mode, y, pi), pi)
+    y_new[TH1] = th[1]
+    y_new[TH2] = th[0]
+    y_new[W1] = dthp[0]
+    y_new[W2] = dthp[1]
+    aux[0] = dE
+    SM.put(aux, 1, lam)
+    aux[5] = IC.contact_code(th[1] - p[K.P_GAMMA], p)
+    return mode_of(y_new, p) | L.STEP_END
+
+
+@nb.cfunc(L.SECTION_SIG, cache=True)
+def to_full(x, p, y):
+    y[TH1] = x[0]
+    y[TH2] = IC.solve_theta2(x[0], p)
+    y[W1] = x[1]
+    y[W2] = x[2]
+    return 0 if math.isfinite(y[TH2]) else 1
+
+
+@nb.cfunc(L.SECTION_SIG, cache=True)
+def to_section(y, p, x):
+    x[0] = y[TH1]
+    x[1] = y[W1]
+    x[2] = y[W2]
+    return 0
+
+
+@nb.cfunc(L.OUTPUT_SIG, cache=True)
+def output(mode, t, y, p, c, out):
+    th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+    c1 = contact_of(mode, y, p)
+    out[L.OUT_U] = hip_torque(mode, y, p, c)
+    if mode == ROLLING:
+        out[L.OUT_E] = K.energy(th, w, p)
+        out[L.OUT_X] = K.com_x(th, p)
+        out[L.OUT_Z] = K.com_z(th, p)
+    else:
+        out[L.OUT_E] = K.energy_pivot(th, w, c1, p)
+        out[L.OUT_X] = K.com_x_pivot(th, c1, p)
+        out[L.OUT_Z] = K.com_z_pivot(th, c1, p)
+    out[L.OUT_CLEARANCE] = K.swing_clearance_finite(th, c1, p)
+    return 0
+
+
+def event_kind(mode, code) -> str:
+    """Name of the event of a record (its mode and aux[5] code)."""
+    return {EV_TOE: "toe_pivot", EV_HEEL: "heel_pivot", EV_ROLL: "sole_roll"}.get(int(code), "heel_strike")
+
+
+MODEL = HybridModel(
+    name="convex",
+    params_class=ConvexFootParams,
+    kernels=K,
+    modes=("rolling", "toe_pivot", "heel_pivot"),
+    events=("heel_strike", "heel_strike", "heel_strike"),
+    funcs=(rhs, guard, check, reset, to_full, to_section, output),
+    n_section=3,
+    n_aux=6,
+    statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + ROLLING: "no_heel_strike",
+              L.NO_EVENT + TOE: "no_heel_strike", L.NO_EVENT + HEEL: "no_heel_strike",
+              L.ABORTED + L.ABORT_SINGULAR: "singular", L.CHECKED - L.CHECK_FELL: "fell",
+              L.RESET_FAILED - RESET_BELOW: "foot_below_ground"},
+    engine_vector=lambda params, impact_params: np.concatenate([params.vector(), impact_params.vector()]),
+    impact_model=lambda params: params,
+    guesses=INFO.guesses,
+    anchors=INFO.anchors,
+    walk_problems=INFO.walk_problems,
+    R_max=None,
+    links=(("stance_foot", "hip"), ("hip", "swing_foot")),
+    capabilities=INFO.capabilities(),
+    event_kind=event_kind,
+    description="compass biped with general convex feet: offset arcs, variable curvature, finite soles (issue 9)",
+)
+register(MODEL)
