@@ -74,7 +74,10 @@ def reduced_clearance(th, c1, p):
 
     Offset arcs: sqrt(e^2 + (l - rho0)^2) sin(delta - (psi1 + psi2) / 2), smooth in theta.
     """
-    return K.swing_clearance_finite(th, c1, p) / (2.0 * math.sin(0.5 * (th[0] - th[1])))
+    s = 2.0 * math.sin(0.5 * (th[0] - th[1]))
+    if s == 0.0:
+        return math.nan
+    return K.swing_clearance_finite(th, c1, p) / s
 
 
 @nb.njit(cache=True, nogil=True)

@@ -19,9 +19,13 @@ Every mode has one guard, the minimum of its components:
   2 gamma + 2 delta, tan delta = e / (l - rho0).
 
 The arming sits in the guard, so ``check`` only stops falls (|theta_i - gamma|
->= pi/2).  A heel-strike located where the armed clearance was already
-negative (the swing foot under the ground when the guard arms) stops the run:
-"foot_below_ground".
+>= pi/2).  Where the clearance is already negative when the guard arms (the
+swing foot passes through the ground at mid-stance, as in every compass gait;
+offset arcs with e < 0 do it past the arming angle) the guard jumps from +1 to
+< 0: the reset sees it (reduced clearance < -1e-9 m, no real contact) and
+records a zero-jump "guard_armed" event (code 6); the next phase starts
+below zero, so only the later downward crossing is the heel-strike (the
+compass model's semantics).
 
 Reset of the heel-strike: impact/convex.py (eqs. 10-15 at the actual
 configuration; the second half of the engine vector holds the impact
@@ -52,8 +56,7 @@ NP = K.N_PARAMS
 HALF_PI = 0.5 * math.pi
 TH1, TH2, W1, W2 = K.X_THETA1, K.X_THETA2, K.X_DTHETA1, K.X_DTHETA2
 ROLLING, TOE, HEEL = 0, 1, 2
-EV_TOE, EV_HEEL, EV_ROLL = 3, 4, 5
-RESET_BELOW = -1
+EV_TOE, EV_HEEL, EV_ROLL, EV_ARMED = 3, 4, 5, 6
 BELOW_TOL = 1e-9  # [m] a located heel-strike with a more negative reduced clearance is a jump at arming
 
 
@@ -181,7 +184,9 @@ def reset(mode, t, y, p, c, y_new, aux):
     if switch_gap(mode, y, p) < sg:
         return _switch(mode, y, p, y_new, aux)
     if sg < -BELOW_TOL:
-        return RESET_BELOW
+        SM.put(y_new, 0, y)
+        aux[5] = EV_ARMED
+        return mode
     th = y[TH1 : TH2 + 1].copy()
     dth = y[W1 : W2 + 1].copy()
     pi = p[NP:]
@@ -232,7 +237,7 @@ def output(mode, t, y, p, c, out):
 
 def event_kind(mode, code) -> str:
     """Name of the event of a record (its mode and aux[5] code)."""
-    return {EV_TOE: "toe_pivot", EV_HEEL: "heel_pivot", EV_ROLL: "sole_roll"}.get(int(code), "heel_strike")
+    return {EV_TOE: "toe_pivot", EV_HEEL: "heel_pivot", EV_ROLL: "sole_roll", EV_ARMED: "guard_armed"}.get(int(code), "heel_strike")
 
 
 MODEL = HybridModel(
@@ -246,8 +251,7 @@ MODEL = HybridModel(
     n_aux=6,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + ROLLING: "no_heel_strike",
               L.NO_EVENT + TOE: "no_heel_strike", L.NO_EVENT + HEEL: "no_heel_strike",
-              L.ABORTED + L.ABORT_SINGULAR: "singular", L.CHECKED - L.CHECK_FELL: "fell",
-              L.RESET_FAILED - RESET_BELOW: "foot_below_ground"},
+              L.ABORTED + L.ABORT_SINGULAR: "singular", L.CHECKED - L.CHECK_FELL: "fell"},
     engine_vector=lambda params, impact_params: np.concatenate([params.vector(), impact_params.vector()]),
     impact_model=lambda params: params,
     guesses=INFO.guesses,
