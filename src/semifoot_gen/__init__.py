@@ -17,6 +17,9 @@ _EXPORTS = {
     "semifoot_gen.errors": ["CapabilityError", "InputError", "KernelManifestError", "ParameterError", "WalkingError"],
     "semifoot_gen.params": ["CompassParams"],
     "semifoot_gen.kneed_params": ["KneedParams"],
+    "semifoot_gen.convex_params": ["ConvexFootParams"],
+    "semifoot_gen.shape": ["shape_sweep"],
+    "semifoot_gen.optimise": ["FootOptimum", "optimise_foot"],
     "semifoot_gen.models.registry": ["model_of", "models"],
     "semifoot_gen.dynamics": [
         "acceleration", "bias", "com_x", "com_x_dot", "contact_force", "energy", "gravity", "mass_matrix", "points",

@@ -57,7 +57,7 @@ def _R_max(params) -> float:
 
     model = model_of(params)
     if model.R_max is None:
-        raise CLIError(f"the {model.name} model has no foot radius R to sweep")
+        raise CLIError(f"the {model.name} model has no foot radius R to sweep; sweep its parameters with --axis NAME=RANGE")
     return float(model.R_max(params))
 
 
@@ -128,6 +128,10 @@ def _sweep_inputs(args):
 def cmd_sweep(args) -> int:
     from semifoot_gen import outputs
 
+    if args.axis:
+        from semifoot_gen.cli_shape import cmd_shape_sweep
+
+        return cmd_shape_sweep(args)
     params, R, alpha = _sweep_inputs(args)
     data = sweep_data(params, R, alpha, progress=not args.quiet)
     meta = outputs.provenance(params, kind="sv_sweep", grid={"R": R, "alpha": alpha},

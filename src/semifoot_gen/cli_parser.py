@@ -9,7 +9,7 @@ from semifoot_gen.cli_args import EXIT_CODES, PROG, UNITS, Parser
 
 
 def _add_param_args(ap):
-    ap.add_argument("--model", default="compass", help="a registered model: compass (Fig. 1), kneed (Fig. 2); default compass")
+    ap.add_argument("--model", default="compass", help="a registered model: compass (Fig. 1), kneed (Fig. 2), convex (issue 9); default compass")
     ap.add_argument("--params", metavar="FILE.toml", type=Path, help="parameters from a TOML file (see units below)")
     ap.add_argument(
         "-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
@@ -24,6 +24,8 @@ def _add_compute(sub, fmt, cmds):
                        epilog=UNITS, formatter_class=fmt)
     _add_param_args(p)
     p.add_argument("--R", metavar="RANGE", help="foot radii [m], within [0, l] (kneed: [0, l3]); default 0:l:101")
+    p.add_argument("--axis", metavar="NAME=RANGE", action="append", default=[],
+                   help="sweep any parameter instead of R, e.g. --axis e=-0.1:0.1:21 (convex); one or two (then --alpha is one angle)")
     p.add_argument("--alpha", metavar="RANGE", default="0:0.6:61", help="half inter-leg angles [rad], within [0, pi/2); default 0:0.6:61")
     p.add_argument("-o", "--out", type=Path, required=True, help="output file, .npz (arrays) or .csv (long table)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
@@ -84,7 +86,8 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         p.set_defaults(func=cmds[name])
-    from semifoot_gen import cli_atlas  # `semifoot atlas`, `semifoot atlas-plot`
+    from semifoot_gen import cli_atlas, cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
 
     cli_atlas.register(sub)
+    cli_shape.register(sub)
     return ap

@@ -1,0 +1,188 @@
+"""Foot-shape optimisation over the convex family (issue 9): any subset of e, rho0, rho1, rho2, psi_toe.
+
+    from semifoot_gen import ConvexFootParams, optimise_foot
+    opt = optimise_foot("sigma1", ConvexFootParams(rho0=0.4), bounds={"e": (-0.1, 0.1)}, alpha=0.2)
+    opt.x, opt.value, opt.paper_value, opt.n_evaluations
+
+Objectives (all minimised; ``value`` is reported in the objective's own sign):
+
+* ``sigma1``: the largest singular value of N at the half inter-leg angle ``alpha`` [kg m^2];
+* ``loss_per_metre``: heel-strike loss per metre of the UVPDW gait at virtual slope ``phi`` [J/m];
+* ``speed``: the UVPDW gait's speed at ``phi`` [m/s] (maximised);
+* ``slope_range``: the width [rad] of the range of slopes gamma (grid ``gammas``) with a stable
+  passive gait (maximised).
+
+The search is scipy.optimize.differential_evolution: derivative-free (the gait
+objectives come from Newton solves and are not smooth where a gait family
+ends), global over the box, deterministic for a given ``seed``, and it takes
+a failed gait as a penalty value (recorded in ``failures``, never fatal).
+Its budget is ``(maxiter + 1) * popsize * len(bounds)`` evaluations; the
+defaults keep a search to seconds (sigma1) or about a minute (gaits).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from semifoot_gen.errors import InputError, ParameterError
+
+OBJECTIVES = ("sigma1", "loss_per_metre", "speed", "slope_range")
+SHAPE_FIELDS = ("e", "rho0", "rho1", "rho2", "psi_toe")
+MAXIMISED = ("speed", "slope_range")
+PENALTY = 1e6  # objective value of a failed gait (minimisation sign)
+
+
+@dataclasses.dataclass(frozen=True)
+class FootOptimum:
+    """Result of :func:`optimise_foot`."""
+
+    objective: str
+    x: dict  # the optimal shape values {field: value} (SI units)
+    value: float  # the objective at the optimum (its own sign: speed and slope_range are maxima)
+    paper_value: float  # the objective at the paper's foot (e = rho1 = rho2 = 0, unbounded sole, same rho0)
+    params: object  # the optimal parameters
+    paper_params: object
+    n_evaluations: int
+    failures: list  # [(shape dict, reason)] of evaluations whose gait was not found
+    settings: dict  # alpha, phi, gammas, maxiter, popsize, seed
+
+
+def _bounds_problems(params, bounds) -> list[str]:
+    problems = []
+    if not isinstance(bounds, dict) or not bounds:
+        return [f"bounds must be a non-empty dict {{field: (lo, hi)}} over {', '.join(SHAPE_FIELDS)}; got {bounds!r}"]
+    for name, b in bounds.items():
+        if name not in SHAPE_FIELDS:
+            problems.append(f"cannot vary {name!r} (shape fields: {', '.join(SHAPE_FIELDS)})")
+            continue
+        try:
+            lo, hi = (float(v) for v in b)
+        except (TypeError, ValueError):
+            problems.append(f"bounds[{name!r}] must be (lo, hi); got {b!r}")
+            continue
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            problems.append(f"bounds[{name!r}] = ({lo}, {hi}) must be finite with lo < hi")
+    return problems
+
+
+class _Evaluator:
+    """The objective as a function of the shape vector, counting evaluations and recording failures."""
+
+    def __init__(self, objective, params, names, alpha, phi, gammas, find_kw):
+        self.objective, self.params, self.names = objective, params, names
+        self.alpha, self.phi, self.gammas, self.find_kw = alpha, phi, gammas, find_kw
+        self.n = 0
+        self.failures = []
+        self.guess = None
+
+    def shape(self, x) -> dict:
+        return {n: float(v) for n, v in zip(self.names, x)}
+
+    def __call__(self, x) -> float:
+        self.n += 1
+        s = self.shape(x)
+        try:
+            q = self.params.replace(**s)
+        except ParameterError as exc:
+            self.failures.append((s, f"invalid foot: {exc}"))
+            return PENALTY
+        v, why = self.value(q)
+        if why is not None:
+            self.failures.append((s, why))
+            return PENALTY
+        return -v if self.objective in MAXIMISED else v
+
+    def value(self, q):
+        """(objective value in its own sign, None) or (nan, reason)."""
+        from semifoot_gen import Passive, UVPDW, find_gait, impact_singular_values
+
+        if self.objective == "sigma1":
+            return impact_singular_values(q, self.alpha)[0], None
+        if self.objective == "slope_range":
+            return self._slope_range(q)
+        ctrl = UVPDW(phi=self.phi)
+        q = q.replace(gamma=0.0)
+        g = find_gait(q, ctrl, guess=self.guess, **self.find_kw) if self.guess is not None else None
+        if g is None or not g.converged:
+            g = find_gait(q, ctrl, **self.find_kw)
+        if not g.converged:
+            return math.nan, g.reason
+        self.guess = g
+        if self.objective == "speed":
+            return g.speed, None
+        return g.heel_strike_loss / g.step_length, None
+
+    def _slope_range(self, q):
+        from semifoot_gen import Passive, find_gait
+
+        stable, guess = [], None
+        for gam in self.gammas:
+            qq = q.replace(gamma=float(gam))
+            g = find_gait(qq, Passive(), guess=guess, **self.find_kw) if guess is not None else None
+            if g is None or not g.converged:
+                g = find_gait(qq, Passive(), search="guesses", **self.find_kw)
+            guess = g if g.converged else None
+            stable.append(bool(g.converged and g.stable))
+        if not any(stable):
+            return math.nan, "no stable passive gait on the slope grid"
+        idx = np.flatnonzero(stable)
+        return float(self.gammas[idx[-1]] - self.gammas[idx[0]]), None
+
+
+def _model_name(params):
+    from semifoot_gen.models.registry import model_of
+
+    try:
+        return model_of(params).name
+    except TypeError:
+        return None
+
+
+def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.2, phi: float = 0.01,
+                  gammas=None, maxiter: int = 6, popsize: int = 5, seed: int = 0, **find_kw) -> FootOptimum:
+    """Search the convex family for the best foot under ``objective`` (see the module docstring).
+
+    params: ConvexFootParams (default Table I with rho0 = 0.4 m); bounds: {field: (lo, hi)}
+    over e [m], rho0 [m], rho1 [m/rad], rho2 [m/rad^2], psi_toe [rad] (default e in
+    [-0.1, 0.1] m); alpha [rad] for sigma1; phi [rad] for the UVPDW objectives;
+    gammas [rad] the slope grid of slope_range (default 0.5 to 8 degrees, 8 points).
+    Keywords go to find_gait.  Raises InputError listing every bad input.
+    """
+    from scipy.optimize import differential_evolution
+
+    from semifoot_gen.convex_params import ConvexFootParams
+
+    params = ConvexFootParams(rho0=0.4) if params is None else params
+    bounds = {"e": (-0.1, 0.1)} if bounds is None else bounds
+    problems = [] if objective in OBJECTIVES else [f"objective {objective!r} is not one of {', '.join(OBJECTIVES)}"]
+    if _model_name(params) != "convex":
+        problems.append(f"optimise_foot searches the convex family: params must be ConvexFootParams, got {type(params).__name__}")
+    problems += _bounds_problems(params, bounds)
+    if not (0.0 < alpha < math.pi / 2):
+        problems.append(f"alpha={alpha} must lie in (0, pi/2) rad")
+    if not (0.0 < phi < math.pi / 4):
+        problems.append(f"phi={phi} must lie in (0, pi/4) rad")
+    for name, v in (("maxiter", maxiter), ("popsize", popsize)):
+        if not (isinstance(v, int) and v >= 1):
+            problems.append(f"{name}={v!r} must be an integer >= 1")
+    if problems:
+        raise InputError("; ".join(problems))
+    gammas = np.radians(np.linspace(0.5, 8.0, 8)) if gammas is None else np.asarray(gammas, dtype=float)
+    names = list(bounds)
+    ev = _Evaluator(objective, params, names, alpha, phi, gammas, find_kw)
+    res = differential_evolution(ev, [tuple(map(float, bounds[n])) for n in names], maxiter=maxiter, popsize=popsize,
+                                 seed=seed, polish=objective == "sigma1", tol=1e-8, updating="immediate")
+    x = ev.shape(res.x)
+    best = params.replace(**x)
+    paper = params.replace(e=0.0, rho1=0.0, rho2=0.0, psi_heel=-math.pi / 2, psi_toe=math.pi / 2)
+    n = ev.n
+    pv, why = ev.value(paper)
+    value = -res.fun if objective in MAXIMISED else res.fun
+    if res.fun >= PENALTY:
+        value = math.nan
+    return FootOptimum(objective, x, float(value), float(pv) if why is None else math.nan, best, paper, n,
+                       ev.failures, dict(alpha=alpha, phi=phi, gammas=gammas.tolist(), maxiter=maxiter,
+                                         popsize=popsize, seed=seed))
