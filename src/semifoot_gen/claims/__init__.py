@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.claims.base import VERDICTS, claim, parameter_family
+from semifoot_gen.claims.beyond import check_length_vs_radius, check_optimal_foot, check_sigma1_offset, check_speed_vs_e
 from semifoot_gen.claims.gait_claims import (
     check_rterm_small, check_speed_rises_with_R, check_uvpdw_needs_R, find_gait_robust, gait_family,
     smallest_stable_R, speed_split,
@@ -45,6 +46,11 @@ CHECKS = {
     "rterm_of_dXg_small": check_rterm_small,
     "speed_rises_with_R": check_speed_rises_with_R,
     "uvpdw_needs_R": check_uvpdw_needs_R,
+    # beyond the paper (issue 9, claims/beyond.py)
+    "beyond_sigma1_offset": check_sigma1_offset,
+    "beyond_speed_vs_e": check_speed_vs_e,
+    "beyond_length_vs_radius": check_length_vs_radius,
+    "beyond_optimal_foot": check_optimal_foot,
 }
 
 
@@ -64,6 +70,9 @@ def quick_inputs() -> dict:
         "rterm_of_dXg_small": dict(params=p, R_values=np.array([0.2, 0.4])),
         "speed_rises_with_R": dict(params=p, R_values=np.array([0.2, 0.3])),
         "uvpdw_needs_R": dict(params=p, phis=(0.015,), R_values=np.array([0.0, 0.1, 0.2])),
+        "beyond_sigma1_offset": dict(e=np.linspace(-0.1, 0.1, 9), alpha=np.linspace(0.1, 0.5, 5)),
+        "beyond_speed_vs_e": dict(e=np.array([-0.01, 0.0, 0.02])),
+        "beyond_optimal_foot": dict(quick=True),
     }
 
 
