@@ -66,6 +66,12 @@ def reproduce(out, quick=False, progress=True) -> Path:
     claims.write_report(report, out)
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 
+    # beyond the paper (issue 9): convex feet, from the beyond_* claims
+    from semifoot_gen.figures.beyond import beyond_figures
+
+    for f in beyond_figures(report, out / "figures", quick=quick):
+        made.append((str(f.relative_to(out)), _describe(f.name)))
+
     index = out / "README.md"
     index.write_text(_index(report, made, tc, quick))
     if progress:
@@ -82,6 +88,9 @@ _DESCR = {
     "gait_phase": "compass UVPDW: phase portrait",
     "fig3": "Fig. 3: kneed UVPDW stick diagram (phi = 0.015 rad, R = 0.4 m)",
     "fig4": "Fig. 4: foot clearance for nine values of m3",
+    "beyond_sigma1_offset": "beyond the paper: sigma1 of N over the arc offset e and alpha (convex foot, R = 0.4 m)",
+    "beyond_speed_vs_e": "beyond the paper: UVPDW speed and heel-strike loss against e (phi = 0.01 rad)",
+    "beyond_optimal_soles": "beyond the paper: the optimal soles (min sigma1; fastest UVPDW) beside the paper's foot",
     "fig3.npz": "Fig. 3 data: the kneed gait (state, period, speed, multipliers) and three steps of it",
     "fig4.npz": "Fig. 4 data: per m3, time / period s_i and clearance_i [m]; min clearance, scuffs",
 }
@@ -102,6 +111,10 @@ def _index(report, made, tc, quick) -> str:
              "| claim | verdict | summary |", "|---|---|---|"]
     for c in report["claims"]:
         lines.append(f"| {c['id']} | **{c['verdict']}** | {c['evidence'].get('summary', '')} |")
+    beyond = [c for c in report["claims"] if c["id"].startswith("beyond_")]
+    if beyond:
+        lines += ["", "## Beyond the paper (convex feet, issue 9)", ""]
+        lines += [f"- **{c['id']}** ({c['verdict']}): {c['evidence'].get('summary', '')}" for c in beyond]
     lines += ["", "## Files", "", "| file | what |", "|---|---|"]
     lines += [f"| [{f}]({f}) | {d} |" for f, d in made]
     return "\n".join(lines) + "\n"

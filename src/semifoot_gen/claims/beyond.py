@@ -139,7 +139,7 @@ def check_optimal_foot(quick=False):
                + f" (paper's foot {o1.paper_value:.4g}, {o1.n_evaluations} evaluations)")
     ok = o1.value <= o1.paper_value
     if not quick:
-        o2 = optimise_foot("speed", p, {"e": (-0.03, 0.05)}, phi=PHI, maxiter=3, popsize=4)
+        o2 = optimise_foot("speed", p, {"e": (-0.015, 0.04)}, phi=PHI, maxiter=3, popsize=4)
         ev["speed"] = {"optimum": o2.x, "value": o2.value, "paper": o2.paper_value, "evaluations": o2.n_evaluations,
                        "failed": len(o2.failures)}
         summary += (f"; (ii) UVPDW speed at phi = 0.01: {o2.value:.4g} m/s at e = {o2.x['e']:+.3g} m (paper's foot "
