@@ -90,6 +90,8 @@ class _Evaluator:
             self.failures.append((s, f"invalid foot: {exc}"))
             return PENALTY
         v, why = self.value(q)
+        if why is None and not math.isfinite(v):
+            why = "no heel-strike configuration (objective not finite)"
         if why is not None:
             self.failures.append((s, why))
             return PENALTY

@@ -133,7 +133,7 @@ def check_optimal_foot(quick=False):
 
     p = _paper_foot()
     budget = dict(maxiter=1, popsize=3) if quick else dict(maxiter=6, popsize=5)
-    o1 = optimise_foot("sigma1", p, {"e": (-0.1, 0.1), "rho0": (0.1, 1.0)}, alpha=0.2, **budget)
+    o1 = optimise_foot("sigma1", p, {"e": (-0.1, 0.1), "rho0": (0.1, 0.95)}, alpha=0.2, **budget)
     ev = {"sigma1": {"optimum": o1.x, "value": o1.value, "paper": o1.paper_value, "evaluations": o1.n_evaluations}}
     summary = (f"(i) sigma1 at alpha = 0.2: {o1.value:.4g} at " + ", ".join(f"{k}={v:.3g}" for k, v in o1.x.items())
                + f" (paper's foot {o1.paper_value:.4g}, {o1.n_evaluations} evaluations)")

@@ -135,6 +135,9 @@ def strike_angles(alpha, p, out):
 def n_at_alpha(alpha, p, blk, th):
     """(N11, N12, N22) [kg m^2] at the heel-strike configuration of half inter-leg angle alpha (p with gamma = 0)."""
     strike_angles(alpha, p, th)
+    gam = p[K.P_GAMMA]
+    if not (abs(th[0] - gam) < HALF_PI and abs(th[1] - gam) < HALF_PI):
+        return math.nan, math.nan, math.nan  # no heel-strike configuration (e.g. rho0 = l with e != 0)
     c1 = clamp(th[0] - p[K.P_GAMMA], p[K.P_PSI_HEEL], p[K.P_PSI_TOE])
     c2 = clamp(th[1] - p[K.P_GAMMA], p[K.P_PSI_HEEL], p[K.P_PSI_TOE])
     K.impact_blocks_pivot(th, c1, c2, p, blk)
@@ -189,7 +192,8 @@ def impact_matrix(params, alpha):
 
     The configuration solves the guard with theta1 - theta2 = 2 alpha on level
     ground (offset arcs: theta = delta +- alpha, tan delta = e / (l - rho0)).
-    Delta E = -1/2 dtheta^T N dtheta.  Shape (2, 2) or alpha.shape + (2, 2).
+    Delta E = -1/2 dtheta^T N dtheta.  Shape (2, 2) or alpha.shape + (2, 2).  NaN where the guard has no
+    configuration with both legs above the ground's horizontal (e.g. rho0 = l with e != 0: delta = +-pi/2).
     """
     al, flat, P = _rows(params, alpha)
     out, _ = _evaluate(flat, P)
