@@ -117,6 +117,8 @@ def test_finite_sole_pivots_on_toe_and_records_it():
     assert np.all(tr.events.of("toe_pivot").energy_change == 0.0)
     ev = tr.events.of("toe_pivot")
     assert np.abs(ev.state_minus - ev.state_plus).max() == 0.0
+    # the metrics use the pivot landmarks past the toe: the energy balance of eq. (2) holds
+    assert abs(g.balance_residual) < 1e-8 * g.energy_loss
 
 
 def test_strike_configuration_closed_form_and_general():

@@ -22,16 +22,15 @@ def step_metrics(model, params, controller, impact_params, y0, ev: Events) -> di
     hs = ev.of("heel_strike")
     ym = hs.state_minus[-1]
     thm, thp = np.ascontiguousarray(ym[:nd]), np.ascontiguousarray(y0[:nd])
-    P = np.empty((K.N_POINTS, 2))
-    K.points(thm, p, P)
-    landing = P[K.PT_SWING_FOOT].copy()
-    K.points(thp, p, P)
-    start_foot = P[K.PT_STANCE_FOOT].copy()
+    Pm, Xm, Zm = model.landmark_values(thm, p)
+    Pp, Xp, Zp = model.landmark_values(thp, p)
+    landing = Pm[K.PT_SWING_FOOT].copy()
+    start_foot = Pp[K.PT_STANCE_FOOT].copy()
     gam = params.gamma
     tang = np.array([math.cos(gam), -math.sin(gam)])
     step_length = float(tang @ (landing - start_foot))
-    dX = K.com_x(thm, p) - K.com_x(thp, p)
-    dZ = K.com_z(thm, p) - K.com_z(thp, p)
+    dX = Xm - Xp
+    dZ = Zm - Zp
     # passive walkers advance along the slope; UVPDW along the level ground (gamma = 0 then)
     advance = float(tang @ np.array([dX, dZ]))
     loss = -float(ev.energy_change.sum())

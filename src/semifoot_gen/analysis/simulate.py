@@ -135,12 +135,10 @@ def frame_offsets(model, params, impacts: Events) -> np.ndarray:
     p = model.vector(params)
     nd = model.n_dof
     off = np.zeros((impacts.t.size + 1, 2))
-    P = np.empty((K.N_POINTS, 2))
     for i in range(impacts.t.size):
-        K.points(np.ascontiguousarray(impacts.state_minus[i, :nd]), p, P)
-        landing = P[K.PT_SWING_FOOT].copy()
-        K.points(np.ascontiguousarray(impacts.state_plus[i, :nd]), p, P)
-        off[i + 1] = off[i] + landing - P[K.PT_STANCE_FOOT]
+        landing = model.landmark_values(impacts.state_minus[i, :nd], p)[0][K.PT_SWING_FOOT]
+        start = model.landmark_values(impacts.state_plus[i, :nd], p)[0][K.PT_STANCE_FOOT]
+        off[i + 1] = off[i] + landing - start
     return off
 
 

@@ -44,6 +44,20 @@ def walk_problems(params) -> list:
     return problems
 
 
+def landmarks(th, p):
+    """(points, X_g, Z_g) at leg angles th: the rolling kernels, or the pivot ones past a sole end."""
+    from semifoot_gen._kernels import convex as K
+
+    psi = th[0] - p[K.P_GAMMA]
+    c1 = min(p[K.P_PSI_TOE], max(p[K.P_PSI_HEEL], psi))
+    P = np.empty((K.N_POINTS, 2))
+    if c1 == psi:
+        K.points(th, p, P)
+        return P, K.com_x(th, p), K.com_z(th, p)
+    K.points_pivot(th, c1, p, P)
+    return P, K.com_x_pivot(th, c1, p), K.com_z_pivot(th, c1, p)
+
+
 def capabilities() -> dict:
     return {
         "heel_strike": IC.heel_strike,

@@ -45,6 +45,8 @@ class HybridModel:
     check_state     model-specific checks of a start state (raises InputError), or None
     walk_problems   params -> list of reasons these parameters cannot walk, or None
     capabilities    name -> implementation (impact_matrix, heel_strike, knee_strike, ...)
+    landmarks       (theta, p) -> (points (N_POINTS, 2), X_g, Z_g) of a state whose stance contact
+                    follows from theta (convex: pivoting on a sole end); None: the kernels' points, com_x, com_z
     event_kind      (mode, aux[-1]) -> event name, for models whose modes end in one of several
                     events (the reset writes a code in the last aux slot); None: ``events[mode]``
     """
@@ -69,6 +71,7 @@ class HybridModel:
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
     capabilities: dict = dataclasses.field(default_factory=dict)
     event_kind: Callable | None = None  # (mode, last aux entry) -> event name (competing events of a mode)
+    landmarks: Callable | None = None  # (theta, p) -> (points, X_g, Z_g) where they depend on the contact mode
     description: str = ""
 
     @property
@@ -93,6 +96,16 @@ class HybridModel:
         except KeyError:
             have = ", ".join(sorted(self.capabilities)) or "none"
             raise CapabilityError(f"the {self.name} model has no {name!r} (its capabilities: {have})") from None
+
+    def landmark_values(self, theta, p):
+        """(points (N_POINTS, 2) [m], X_g [m], Z_g [m]) at leg angles theta in the stance frame (metrics, frame offsets)."""
+        th = np.ascontiguousarray(theta, dtype=float)
+        if self.landmarks is not None:
+            return self.landmarks(th, p)
+        K = self.kernels
+        P = np.empty((K.N_POINTS, 2))
+        K.points(th, p, P)
+        return P, K.com_x(th, p), K.com_z(th, p)
 
     def vector(self, params) -> np.ndarray:
         """Kernel parameter vector of ``params`` in the generated layout (PARAM_FIELDS)."""

@@ -261,6 +261,7 @@ MODEL = HybridModel(
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
     capabilities=INFO.capabilities(),
     event_kind=event_kind,
+    landmarks=INFO.landmarks,
     description="compass biped with general convex feet: offset arcs, variable curvature, finite soles (issue 9)",
 )
 register(MODEL)
