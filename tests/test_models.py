@@ -80,7 +80,10 @@ def test_simulation_of_the_gait_repeats_it(case):
             sel = (tr.step == s) & (tr.phase == ph)
             if sel.sum() > 2:
                 np.testing.assert_allclose(tr.E[sel] - tr.E[sel][0], k * (tr.X_g[sel] - tr.X_g[sel][0]), atol=1e-8)
-    assert tr.events.t.size == 2 * len(model.events)
+    if model.event_kind is None:  # one event per mode, every mode visited each step
+        assert tr.events.t.size == 2 * len(model.events)
+    else:  # modes visited as the contact needs (convex: sole-end switches); one heel-strike per step
+        assert np.count_nonzero(tr.events.kind == "heel_strike") == 2
     assert np.isfinite(tr.u_H).all() and np.isfinite(tr.clearance).all()
 
 

@@ -158,6 +158,10 @@ def build_params(model: str, toml_path=None, sets=(), fixed=(), swept=None, note
         values, problems = toml_values(read_toml(toml_path), str(toml_path))
     flags, flag_problems = flag_values(sets)
     values.update(flags)
+    aliases = getattr(cls, "ALIASES", {})  # e.g. the convex model's R = rho0
+    values = {aliases.get(k, k): v for k, v in values.items()}
+    fixed = tuple(aliases.get(k, k) for k in fixed)
+    swept = {aliases.get(k, k): v for k, v in (swept or {}).items()}
     problems += flag_problems
     unknown = sorted(set(values) - set(known))
     if unknown:

@@ -67,6 +67,8 @@ class ConvexFootParams:
     gamma: float = 0.0
     I: float = 0.0
 
+    ALIASES = {"R": "rho0"}  # accepted by replace() and the CLI's -p (a class constant, not a field)
+
     def __post_init__(self):
         validate(self, _convex_problems)
 
@@ -89,8 +91,20 @@ class ConvexFootParams:
         """Radius of curvature rho(psi) [m]."""
         return self.rho0 + self.rho1 * psi + self.rho2 * psi * psi
 
+    @property
+    def R(self) -> float:
+        """The paper's foot radius: an alias of rho0 [m], so the R-based analyses (gait_map, speed_decomposition,
+        continuation in "R", sv_sweep) run on this model too."""
+        return self.rho0
+
     def replace(self, **changes) -> "ConvexFootParams":
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again); R is an alias of rho0."""
+        if "R" in changes:
+            if "rho0" in changes:
+                from semifoot_gen.errors import ParameterError
+
+                raise ParameterError("give R or rho0, not both (R is an alias of rho0)")
+            changes["rho0"] = changes.pop("R")
         return dataclasses.replace(self, **changes)
 
     def vector(self) -> np.ndarray:

@@ -24,7 +24,7 @@ from semifoot_gen.models.registry import model_of
 
 
 def _axis_problems(params, axes, alpha):
-    fields = {f.name for f in dataclasses.fields(params)}
+    fields = {f.name for f in dataclasses.fields(params)} | set(getattr(params, "ALIASES", {}))
     problems = []
     if not isinstance(axes, dict) or len(axes) != 2:
         return [f"shape_sweep takes two axes {{name: values}}; got {axes!r}"]
@@ -66,12 +66,12 @@ def shape_sweep(params, axes: dict, alpha=None) -> dict:
     vals = [_values(n, axes[n], problems) for n in names]
     if alpha is not None:
         try:
-            _checks.angles(alpha, "alpha", 0.0, math.pi / 2, lo_open=True)
+            _checks.angles(alpha, "alpha", 0.0, math.pi / 2)
         except InputError as exc:
             problems.append(str(exc))
     if "alpha" in names and vals[names.index("alpha")] is not None:
         try:
-            _checks.angles(vals[names.index("alpha")], "alpha", 0.0, math.pi / 2, lo_open=True)
+            _checks.angles(vals[names.index("alpha")], "alpha", 0.0, math.pi / 2)
         except InputError as exc:
             problems.append(str(exc))
     if problems:

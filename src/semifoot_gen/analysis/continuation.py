@@ -22,7 +22,7 @@ from semifoot_gen.models.registry import model_of
 
 def set_parameter(params, controller, name, value):
     """(params, controller) with the field ``name`` of either (e.g. 'R', 'gamma', 'm_H', 'phi') set to value."""
-    if name in params.as_dict():
+    if name in params.as_dict() or name in getattr(params, "ALIASES", {}):
         return params.replace(**{name: float(value)}), controller
     fields = [f.name for f in dataclasses.fields(controller)]
     if name in fields:

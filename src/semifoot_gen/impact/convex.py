@@ -175,7 +175,7 @@ def heel_strike(params, theta, dtheta) -> HeelStrike:
 
 
 def _rows(params, alpha):
-    al = _checks.angles(alpha, "alpha", 0.0, HALF_PI, lo_open=True)
+    al = _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     P = np.repeat(params.replace(gamma=0.0).vector()[None, :], al.size, axis=0)
     return al, np.ascontiguousarray(al.reshape(-1), dtype=np.float64), P
 
@@ -188,7 +188,7 @@ def _evaluate(alphas, P):
 
 
 def impact_matrix(params, alpha):
-    """N(alpha) [kg m^2] at the heel-strike configuration with half inter-leg angle alpha (0 < alpha < pi/2 rad).
+    """N(alpha) [kg m^2] at the heel-strike configuration with half inter-leg angle alpha (0 <= alpha < pi/2 rad).
 
     The configuration solves the guard with theta1 - theta2 = 2 alpha on level
     ground (offset arcs: theta = delta +- alpha, tan delta = e / (l - rho0)).
@@ -211,7 +211,7 @@ def impact_singular_values(params, alpha):
 
 def strike_configuration(params, alpha) -> np.ndarray:
     """[theta1, theta2] [rad] of the heel-strike with half inter-leg angle alpha on the params' slope."""
-    _checks.angles(alpha, "alpha", 0.0, HALF_PI, lo_open=True)
+    _checks.angles(alpha, "alpha", 0.0, HALF_PI)
     out = np.empty(2)
     strike_angles(float(alpha), params.vector(), out)
     return out
@@ -220,6 +220,14 @@ def strike_configuration(params, alpha) -> np.ndarray:
 def n_rows(P, alphas):
     """N and singular values for parameter vectors P (k, 13) and alphas (k,): (N (k, 2, 2), sv (k, 2))."""
     return _evaluate(np.ascontiguousarray(alphas, dtype=np.float64), P)
+
+
+def sv_sweep(params, R, alpha):
+    """sigma1, sigma2 [kg m^2] over rho0 (the paper's R) [m] x alpha [rad], shape (len(R), len(alpha)) (Fig. 6 axes)."""
+    from semifoot_gen.shape import shape_sweep
+
+    s = shape_sweep(params, {"rho0": R, "alpha": alpha})
+    return s["sigma1"], s["sigma2"]
 
 
 def heel_strike_contacts(traj) -> np.ndarray:

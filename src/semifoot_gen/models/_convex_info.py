@@ -64,6 +64,7 @@ def capabilities() -> dict:
         "impact_matrix": IC.impact_matrix,
         "impact_singular_values": IC.impact_singular_values,
         "strike_configuration": IC.strike_configuration,
+        "sv_sweep": IC.sv_sweep,
         "heel_strike_contacts": IC.heel_strike_contacts,
         "contact_force": True,
         "clearance": True,
