@@ -86,7 +86,7 @@ def test_cli_sweep_axis_and_optimise(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv", [
     ["sweep", "--model", "convex", "--axis", "nope=1:2:2", "-o", "x.npz"],
-    ["sweep", "--model", "convex", "-o", "x.npz"],
+    ["sweep", "--model", "convex", "--axis", "e=-0.1:0.1:3", "--R", "0:1:3", "-o", "x.npz"],
     ["optimise-foot", "--vary", "e=1", "--out", "o"],
     ["optimise-foot", "--vary", "l=0:1", "--out", "o"],
 ])

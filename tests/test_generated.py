@@ -148,7 +148,8 @@ def test_wheel_ships_the_kernels(tmp_path):
     assert r.returncode == 0, r.stderr
     (wheel,) = tmp_path.glob("semifoot_gen-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/manifest.json", "semifoot_gen/impact.py"):
+    for f in ("semifoot_gen/generated/compass.py", "semifoot_gen/generated/convex.py", "semifoot_gen/generated/manifest.json",
+              "semifoot_gen/impact/__init__.py"):
         assert f in names
     assert not any(n.startswith("derive/") for n in names)
 
