@@ -83,7 +83,8 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     J = tr.impacts.ground_impulse(params.gamma)
     two_link = model.impact_model(params if impact_params is None else impact_params)
     Hp = np.empty((6, 2))
-    KC.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
+    # the impact model's own kernels (the two-link compass model, or the convex model itself)
+    model_of(two_link).kernels.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
     w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
     v_trailing = (Hp @ w)[[KC.Q_X1, KC.Q_Z1]]
     n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])

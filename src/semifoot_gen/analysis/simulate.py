@@ -109,8 +109,12 @@ class Trajectory:
 
 def events_of(model, EV) -> Events:
     n = model.n_state
-    kinds = np.array([model.events[int(m)] for m in EV[:, L.EV_MODE]], dtype=object).astype(str)
     y0 = L.EV_Y
+    if model.event_kind is None:
+        names = [model.events[int(m)] for m in EV[:, L.EV_MODE]]
+    else:
+        names = [model.event_kind(int(r[L.EV_MODE]), r[-1]) for r in EV]
+    kinds = np.array(names, dtype=object).astype(str)
     return Events(kinds, EV[:, L.EV_T].copy(), EV[:, L.EV_STEP].astype(int), EV[:, y0 : y0 + n].copy(),
                   EV[:, y0 + n : y0 + 2 * n].copy(), EV[:, y0 + 2 * n].copy(), EV[:, y0 + 2 * n + 1 :].copy())
 
@@ -133,12 +137,10 @@ def frame_offsets(model, params, impacts: Events) -> np.ndarray:
     p = model.vector(params)
     nd = model.n_dof
     off = np.zeros((impacts.t.size + 1, 2))
-    P = np.empty((K.N_POINTS, 2))
     for i in range(impacts.t.size):
-        K.points(np.ascontiguousarray(impacts.state_minus[i, :nd]), p, P)
-        landing = P[K.PT_SWING_FOOT].copy()
-        K.points(np.ascontiguousarray(impacts.state_plus[i, :nd]), p, P)
-        off[i + 1] = off[i] + landing - P[K.PT_STANCE_FOOT]
+        landing = model.landmark_values(impacts.state_minus[i, :nd], p)[0][K.PT_SWING_FOOT]
+        start = model.landmark_values(impacts.state_plus[i, :nd], p)[0][K.PT_STANCE_FOOT]
+        off[i + 1] = off[i] + landing - start
     return off
 
 
