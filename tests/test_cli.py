@@ -141,7 +141,10 @@ def test_paper_quick(tmp_path, capsys):
         assert (o / name).is_file(), name
     js, js_meta = outputs.load_json(o / "claims.json")
     assert js_meta["options"]["quick"] is True
-    assert all(c.get("quick_grid") for c in js)  # every quick verdict says it comes from the coarse grid
+    from semifoot_gen import claims
+
+    # a verdict computed on a coarse quick grid says so; a claim whose inputs are the same in both runs does not
+    assert all(bool(c.get("quick_grid")) == (c["id"] in claims.quick_inputs()) for c in js)
     assert "quick grid" in (o / "claims.md").read_text() and "--quick grids" in (o / "README.md").read_text()
     assert {c["id"] for c in js} >= {"sigma1_monotone_in_R", "sigma2_zero_on_lines", "sigma1_equals_2N",
                                      "zero_dissipation_condition", "mcgeer_wheel", "closed_forms_match_printed"}
