@@ -125,10 +125,10 @@ class Solver:
         return (*m.funcs[:6],)
 
     def section(self, y) -> np.ndarray:
-        return NW.section_of(self.model.funcs[5], np.ascontiguousarray(y, float), self.eng.p, self.model.n_section)
+        return self.model.section_point(y, self.eng.p)
 
     def full(self, x) -> np.ndarray:
-        return NW.full_of(self.model.funcs[4], np.ascontiguousarray(x, float), self.eng.p, self.model.n_state)
+        return self.model.full_state(x, self.eng.p)
 
     def settle(self, x0, steps) -> np.ndarray:
         """The section point after walking up to ``steps`` steps from x0 (x0 if not one step was walked)."""

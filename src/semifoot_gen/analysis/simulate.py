@@ -207,7 +207,7 @@ def _trajectory(eng, status, k, T, Y, MS, EV, steps, t_max) -> Trajectory:
     ev = events_of(model, EV)
     imp = heel_strikes(model, ev)
     off = frame_offsets(model, params, ev.of("heel_strike"))
-    out = outputs(model.funcs[6], Y, MS, eng.p, eng.c)
+    out = outputs(model.output_func, Y, MS, eng.p, eng.c)
     seg = MS[:, 1]
     E = out[:, L.OUT_E] + params.M * params.g * off[seg, 1]
     X = out[:, L.OUT_X] + off[seg, 0]

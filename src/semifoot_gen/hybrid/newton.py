@@ -130,21 +130,3 @@ def newton(rhs, guard, check, reset, to_full, to_section, x0, p, c, opts, n_full
     if res < tol:
         return CONVERGED, L.WALKED, x, res, max_iter
     return MAX_ITER, L.WALKED, x, res, max_iter
-
-
-@nb.njit(cache=True, nogil=True)
-def section_of(to_section, y, p, d):
-    """The section point of a full state y (NaN if the model's map fails)."""
-    x = np.empty(d)
-    if to_section(y, p, x) != 0:
-        SM.fill(x, np.nan)
-    return x
-
-
-@nb.njit(cache=True, nogil=True)
-def full_of(to_full, x, p, n):
-    """The full state of a section point x (NaN if the model's map fails)."""
-    y = np.empty(n)
-    if to_full(x, p, y) != 0:
-        SM.fill(y, np.nan)
-    return y

@@ -84,11 +84,34 @@ class HybridModel:
 
     @property
     def funcs(self) -> tuple:
-        """The seven compiled cfuncs of ``flow`` (numba caches them on disk)."""
+        """The engine's six compiled cfuncs of ``flow`` (rhs, guard, check, reset, to_full, to_section)."""
+        return self._compiled(slice(0, 6))
+
+    @property
+    def output_func(self):
+        """The compiled per-sample output cfunc (only simulations need it)."""
+        return self._compiled(slice(6, 7))[0]
+
+    def _compiled(self, part: slice) -> tuple:
+        key = f"_cfuncs_{part.start}"
         with _COMPILE:
-            if "_funcs" not in self.__dict__:
-                self.__dict__["_funcs"] = tuple(nb.cfunc(sig, cache=True)(f) for sig, f in zip(FLOW_SIGS, self.flow))
-        return self.__dict__["_funcs"]
+            if key not in self.__dict__:
+                self.__dict__[key] = tuple(nb.cfunc(sig, cache=True)(f) for sig, f in zip(FLOW_SIGS[part], self.flow[part]))
+        return self.__dict__[key]
+
+    def section_point(self, y, p) -> np.ndarray:
+        """to_section of the flow, run as plain Python (no compilation for a one-off map)."""
+        x = np.empty(self.n_section)
+        if self.flow[5](np.ascontiguousarray(y, float), p, x) != 0:
+            x[:] = np.nan
+        return x
+
+    def full_state(self, x, p) -> np.ndarray:
+        """to_full of the flow, run as plain Python."""
+        y = np.empty(self.n_state)
+        if self.flow[4](np.ascontiguousarray(x, float), p, y) != 0:
+            y[:] = np.nan
+        return y
 
     @property
     def n_state(self) -> int:
