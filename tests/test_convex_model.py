@@ -119,6 +119,11 @@ def test_finite_sole_pivots_on_toe_and_records_it():
     assert np.abs(ev.state_minus - ev.state_plus).max() == 0.0
     # the metrics use the pivot landmarks past the toe: the energy balance of eq. (2) holds
     assert abs(g.balance_residual) < 1e-8 * g.energy_loss
+    # contact forces are derived for the rolling mode only: a pivoting trajectory is refused, not computed wrong
+    import semifoot_gen as sg
+
+    with pytest.raises(sg.CapabilityError, match="rolling mode only.*toe_pivot"):
+        sg.contact_forces(p, tr)
 
 
 def test_strike_configuration_closed_form_and_general():

@@ -11,7 +11,7 @@ from semifoot_gen.analysis.engine import prepare
 from semifoot_gen.analysis.gait import Gait
 from semifoot_gen.analysis.simulate import Trajectory, simulate
 from semifoot_gen.controllers import ConstantTorque
-from semifoot_gen.errors import InputError, InputTypeError
+from semifoot_gen.errors import CapabilityError, InputError, InputTypeError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid.loop import rates
 from semifoot_gen.models.registry import model_of
@@ -33,6 +33,12 @@ def contact_forces(params, traj: Trajectory) -> np.ndarray:
     if traj.state.ndim != 2 or traj.state.shape[1] != model.n_state:
         raise InputError(f"the trajectory has states of shape {traj.state.shape[1:]}, not the {model.name} model's "
                          f"({model.n_state},): simulated with other parameters?")
+    modes = model.capability("contact_force")  # True: every mode; else the modes the kernel is derived for
+    if modes is not True:
+        other = sorted({model.modes[int(m)] for m in np.unique(traj.phase)} - set(modes))
+        if other:
+            raise CapabilityError(f"the {model.name} model's contact-force kernel is derived for its {', '.join(modes)} "
+                                  f"mode only; this trajectory also has {', '.join(other)} phases")
     K, nd = model.kernels, model.n_dof
     Y = np.ascontiguousarray(traj.state)
     MS = np.ascontiguousarray(np.column_stack([traj.phase, traj.step]).astype(np.int64))

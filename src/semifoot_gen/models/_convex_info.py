@@ -66,6 +66,6 @@ def capabilities() -> dict:
         "strike_configuration": IC.strike_configuration,
         "sv_sweep": IC.sv_sweep,
         "heel_strike_contacts": IC.heel_strike_contacts,
-        "contact_force": True,
+        "contact_force": ("rolling",),  # the pivot modes have their own kernel, not wired into contact_forces
         "clearance": True,
     }
