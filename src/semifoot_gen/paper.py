@@ -47,7 +47,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
                      outputs.provenance(params, kind="uvpdw_gait_family", grid={"R": Rg}, options={"quick": bool(quick)},
                                         controller="UVPDW(phi=0.015)", phi=0.015))
     made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
-    for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R"):
+    for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R", title="Compass UVPDW gaits against R (phi = 0.015 rad, Table I)"):
         made.append((str(f.relative_to(out)), _describe(f.name)))
     k = figures.pick_gait(fam)
     if k is not None:
