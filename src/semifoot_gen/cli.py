@@ -312,6 +312,10 @@ def _report(prefix: str, exc: BaseException, debug: bool, argv: list) -> int:
         traceback.print_exception(exc, file=sys.stderr)
     if isinstance(exc, KeyboardInterrupt):
         print(f"{prefix}: interrupted (no partial output written)", file=sys.stderr)
+        if not debug:
+            # an object cut off mid-construction (e.g. numpy's ZipFile) would print "Exception ignored"
+            # with a traceback from its finaliser at exit; the temporary file is already removed
+            sys.unraisablehook = lambda unraisable: None
         return A.EXIT_INTERRUPTED
     if isinstance(exc, USER_ERRORS):
         print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
