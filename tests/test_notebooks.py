@@ -17,7 +17,8 @@ nbformat = pytest.importorskip("nbformat")
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 NOTEBOOKS = sorted(EXAMPLES.glob("*.ipynb"))
-EXPECTED = {"01_heel_strike_dissipation", "02_walking_with_round_feet", "03_kneed_biped", "04_atlas_slice"}
+EXPECTED = {"01_heel_strike_dissipation", "02_walking_with_round_feet", "03_kneed_biped", "04_atlas_slice",
+            "05_foot_shape"}
 CELL_TIMEOUT = 300  # s: a cold numba cache compiles the walking kernels inside the first cell that walks
 
 
