@@ -1,4 +1,4 @@
-"""Benchmark of gait atlases (issue 10): atlas on a local Dask cluster against the in-process gait_map.
+"""Benchmark of gait atlases: atlas on a local Dask cluster against the in-process gait_map.
 
 Same 2-D grid (R x phi, UVPDW, Table I), same find_gait options, measured in
 one run and interleaved (gait_map, atlas, three times; best of each):

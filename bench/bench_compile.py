@@ -1,4 +1,4 @@
-"""Benchmark (issue 8): compilation with an empty numba cache, and the first gaits with a warm one.
+"""Benchmark: compilation with an empty numba cache, and the first gaits with a warm one.
 
 In a fresh NUMBA_CACHE_DIR, one process imports the package, compiles each
 model's functions (importing its module), then finds the first compass and

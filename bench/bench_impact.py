@@ -1,4 +1,4 @@
-"""Benchmark of sv_sweep (issue 2): throughput against two baselines measured in the same run.
+"""Benchmark of sv_sweep: throughput against two baselines measured in the same run.
 
 (i)  sympy.lambdify of M-bar, J_I and H, evaluated on the whole grid with
      numpy broadcasting, N from batched numpy.linalg.solve, then batched

@@ -1,4 +1,4 @@
-"""Benchmark of the walking code (issue 3): one step and one gait search against the usual way.
+"""Benchmark of the walking code: one step and one gait search against the usual way.
 
 Baseline, measured in the same run: SymPy derives M, C dtheta + g, dX_g/dt
 and the heel-strike matrices (derive/compass.py), ``sympy.lambdify`` turns

@@ -1,6 +1,6 @@
 """Independent numpy/scipy reference for the convex-foot biped (no generated kernel, no derive script).
 
-Positions are written from the model description (issue 9): leg frame
+Positions are written from the model description: leg frame
 d = (-sin theta, -cos theta) down the axis, f = (cos theta, -sin theta)
 forward; the sole point s(psi) = l d + e f + int_0^psi rho(u)(cos u f - sin u d) du
 by numerical quadrature; the stance leg stands on its sole point s(c1) (c1 =

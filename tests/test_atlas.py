@@ -1,4 +1,4 @@
-"""Gait atlases (issue 10): against gait_map, SIGKILL and resume, one worker vs two, refusals, bad axes.
+"""Gait atlases: against gait_map, SIGKILL and resume, one worker vs two, refusals, bad axes.
 
 Every run here is tiny (12 points, chunks of one row of 4) so the file stays well under a
 minute and a half on a loaded two-core machine; the runs that need a cluster start their own

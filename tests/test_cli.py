@@ -168,7 +168,7 @@ def test_gait_map_tiny(tmp_path, capsys):
     assert rc == 2 and "R=1.5" in err
 
 
-# ------------------------------------------------------------------ fuzz (issue 11): no traceback, exit 0/1/2
+# ------------------------------------------------------------------ fuzz: no traceback, exit 0/1/2
 import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
 import io  # noqa: E402

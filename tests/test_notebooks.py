@@ -1,4 +1,4 @@
-"""The notebooks of examples/ (issue 13): stored without outputs, and each runs top to bottom.
+"""The notebooks of examples/: stored without outputs, and each runs top to bottom.
 
 Each notebook is executed with nbclient in a fresh ``python3`` kernel of this
 interpreter (ipykernel), in a temporary folder; an error in any cell fails the

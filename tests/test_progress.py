@@ -1,4 +1,4 @@
-"""Progress bars (issue 13): opt-in on the API, on in the CLI, shown only on a terminal, off with -q."""
+"""Progress bars: opt-in on the API, on in the CLI, shown only on a terminal, off with -q."""
 
 from __future__ import annotations
 

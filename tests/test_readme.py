@@ -1,4 +1,4 @@
-"""Every ```python block of README.md runs as written (issue 13).
+"""Every ```python block of README.md runs as written.
 
 Each block runs alone in a fresh interpreter (``python -c``, so Dask's spawned
 workers do not re-import it) in a temporary folder, so files a snippet writes

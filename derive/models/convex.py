@@ -1,4 +1,4 @@
-"""Compass biped with general convex feet (issue 9): offset arcs, variable curvature, finite soles.
+"""Compass biped with general convex feet: offset arcs, variable curvature, finite soles.
 
 Masses and lengths as the compass model (derive/models/compass.py): hip point
 mass m_H, leg point masses m on the leg axis at a from the leg's lower end, leg

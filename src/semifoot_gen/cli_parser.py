@@ -9,7 +9,7 @@ from semifoot_gen.cli_args import EXIT_CODES, PROG, UNITS, Parser
 
 
 def _add_param_args(ap):
-    ap.add_argument("--model", default="compass", help="a registered model: compass (Fig. 1), kneed (Fig. 2), convex (issue 9); default compass")
+    ap.add_argument("--model", default="compass", help="a registered model: compass (Fig. 1), kneed (Fig. 2), convex; default compass")
     ap.add_argument("--params", metavar="FILE.toml", type=Path, help="parameters from a TOML file (see units below)")
     ap.add_argument(
         "-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",

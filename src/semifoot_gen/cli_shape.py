@@ -1,4 +1,4 @@
-"""`semifoot sweep --axis NAME=RANGE` (N over any two parameters) and `semifoot optimise-foot` (issue 9)."""
+"""`semifoot sweep --axis NAME=RANGE` (N over any two parameters) and `semifoot optimise-foot`."""
 
 from __future__ import annotations
 

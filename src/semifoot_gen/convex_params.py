@@ -1,4 +1,4 @@
-"""Parameters of the compass biped with general convex feet (issue 9), validated once at construction."""
+"""Parameters of the compass biped with general convex feet, validated once at construction."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ HALF_PI = math.pi / 2
 
 @dataclasses.dataclass(frozen=True)
 class ConvexFootParams:
-    """Compass biped whose feet are the convex soles of issue 9 (derive/models/convex.py).
+    """Compass biped whose feet are the convex soles (derive/models/convex.py).
 
     Field     default  unit      valid range               meaning
     m_H       10.0     kg        > 0                       hip point mass (Table I)

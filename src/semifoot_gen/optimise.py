@@ -1,4 +1,4 @@
-"""Foot-shape optimisation over the convex family (issue 9): any subset of e, rho0, rho1, rho2, psi_toe.
+"""Foot-shape optimisation over the convex family: any subset of e, rho0, rho1, rho2, psi_toe.
 
     from semifoot_gen import ConvexFootParams, optimise_foot
     opt = optimise_foot("sigma1", ConvexFootParams(rho0=0.4), bounds={"e": (-0.1, 0.1)}, alpha=0.2)
@@ -99,7 +99,7 @@ class _Evaluator:
 
     def value(self, q):
         """(objective value in its own sign, None) or (nan, reason)."""
-        from semifoot_gen import Passive, UVPDW, find_gait, impact_singular_values
+        from semifoot_gen import UVPDW, find_gait, impact_singular_values
 
         if self.objective == "sigma1":
             return impact_singular_values(q, self.alpha)[0], None

@@ -68,7 +68,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
     claims.write_report(report, out)
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 
-    # beyond the paper (issue 9): convex feet, from the beyond_* claims
+    # beyond the paper: convex feet, from the beyond_* claims
     from semifoot_gen.figures.beyond import beyond_figures
 
     for f in beyond_figures(report, out / "figures", quick=quick):
@@ -116,7 +116,7 @@ def _index(report, made, tc, quick) -> str:
                      f"{c['evidence'].get('summary', '')} |")
     beyond = [c for c in report["claims"] if c["id"].startswith("beyond_")]
     if beyond:
-        lines += ["", "## Beyond the paper (convex feet, issue 9)", ""]
+        lines += ["", "## Beyond the paper (convex feet)", ""]
         lines += [f"- **{c['id']}** ({c['verdict']}): {c['evidence'].get('summary', '')}" for c in beyond]
     lines += ["", "## Files", "", "| file | what |", "|---|---|"]
     lines += [f"| [{f}]({f}) | {d} |" for f, d in made]

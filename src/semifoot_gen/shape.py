@@ -1,4 +1,4 @@
-"""The heel-strike matrix N and its singular values over any two shape or gait parameters (issue 9).
+"""The heel-strike matrix N and its singular values over any two shape or gait parameters.
 
     from semifoot_gen import ConvexFootParams, shape_sweep
     s = shape_sweep(ConvexFootParams(rho0=0.4), {"e": np.linspace(-0.1, 0.1, 21), "alpha": np.linspace(0.05, 0.5, 10)})

@@ -38,10 +38,6 @@ class Engine:
     def funcs(self) -> tuple:
         return self.model.funcs[:4]
 
-    @property
-    def section_funcs(self) -> tuple:
-        return self.model.funcs[4:6]
-
 
 def _is_real(v) -> bool:
     return isinstance(v, Real) and not isinstance(v, bool)

@@ -49,7 +49,7 @@ CHECKS = {
     "rterm_of_dXg_small": check_rterm_small,
     "speed_rises_with_R": check_speed_rises_with_R,
     "uvpdw_needs_R": check_uvpdw_needs_R,
-    # beyond the paper (issue 9, claims/beyond.py)
+    # beyond the paper, claims/beyond.py
     "beyond_sigma1_offset": check_sigma1_offset,
     "beyond_speed_vs_e": check_speed_vs_e,
     "beyond_length_vs_radius": check_length_vs_radius,

@@ -14,7 +14,7 @@ VERDICTS = ("holds", "qualified", "fails", "unavailable", "error")
 
 # Tolerances (relative to the scale named beside each): these are round-off
 # bounds for double precision, never tuned to make a verdict come out.
-RTOL_EXACT = 1e-10  # closed forms against numeric N (issue 2's standard)
+RTOL_EXACT = 1e-10  # closed forms against numeric N
 RTOL_ZERO = 1e-12  # "exactly zero", relative to the largest sigma1 / kinetic energy involved
 RTOL_MONO = 1e-12  # an increase of sigma1 smaller than this x sigma1 counts as round-off
 

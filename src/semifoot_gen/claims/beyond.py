@@ -1,4 +1,4 @@
-"""Beyond the paper (issue 9): convex feet. Each check computes its numbers and its verdict from them.
+"""Beyond the paper: convex feet. Each check computes its numbers and its verdict from them.
 
 * ``beyond_sigma1_offset``: sigma1 of N against the arc offset e and alpha at R = rho0 = 0.4 m;
 * ``beyond_speed_vs_e``: UVPDW gaits (phi = 0.01 rad) against e: speed, heel-strike loss;

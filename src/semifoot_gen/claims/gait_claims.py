@@ -16,7 +16,7 @@ from semifoot_gen.outputs import params_record
 from semifoot_gen.params import CompassParams
 
 
-# ------------------------------------------------------------------ walking (issue 3)
+# ------------------------------------------------------------------ walking
 def find_gait_robust(params, phi, guesses=(), impact_params=None):
     """find_gait from each guess in turn (Gait or state), then from the default guesses; a Gait or None."""
     ctrl = UVPDW(phi=phi)

@@ -1,4 +1,4 @@
-"""Figures of the "beyond the paper" section (issue 9): sigma1 over e x alpha, UVPDW speed and loss against e, soles."""
+"""Figures of the "beyond the paper" section: sigma1 over e x alpha, UVPDW speed and loss against e, soles."""
 
 from __future__ import annotations
 

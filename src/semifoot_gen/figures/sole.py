@@ -1,4 +1,4 @@
-"""Sole shapes of convex feet (issue 9) drawn in the leg frame: the optimal foot beside the paper's."""
+"""Sole shapes of convex feet drawn in the leg frame: the optimal foot beside the paper's."""
 
 from __future__ import annotations
 

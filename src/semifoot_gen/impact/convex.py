@@ -1,4 +1,4 @@
-"""Heel-strike of the convex-foot biped (issue 9): the paper's route at the actual configuration, N and its sweeps.
+"""Heel-strike of the convex-foot biped: the paper's route at the actual configuration, N and its sweeps.
 
 The impact is eqs. (10)-(15) with the convex kernels (derive/models/convex.py):
 lambda_I = X_I^-1 J_I dq^-, X_I = J_I Mbar^-1 J_I^T, dq^- = H dtheta^-.  The

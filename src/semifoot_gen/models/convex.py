@@ -1,4 +1,4 @@
-"""The compass biped with general convex feet (issue 9) as a hybrid model.
+"""The compass biped with general convex feet as a hybrid model.
 
 Modes (stance leg 1; psi1 = theta1 - gamma its tilt from the slope normal):
 
@@ -255,6 +255,6 @@ MODEL = HybridModel(
     capabilities=INFO.capabilities(),
     event_kind=event_kind,
     landmarks=INFO.landmarks,
-    description="compass biped with general convex feet: offset arcs, variable curvature, finite soles (issue 9)",
+    description="compass biped with general convex feet: offset arcs, variable curvature, finite soles",
 )
 register(MODEL)
