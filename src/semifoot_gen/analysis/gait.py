@@ -162,12 +162,12 @@ class Solver:
 
     def jacobian(self, x, fd=None):
         """(status, DP(x)): exact (scheme "exact") or central differences with step fd."""
-        if self.scheme == NW.EXACT and fd is None:
-            st, _, DP, _, _ = self.step(x)
-            return st, DP
         e, m = self.eng, self.model
-        return NW.jacobian(*self._args(), x, x, e.p, e.c, e.opts, m.n_state, m.n_aux,
-                           self.fd if fd is None else fd, NW.CENTRAL)
+        scheme = NW.EXACT if self.scheme == NW.EXACT and fd is None else NW.CENTRAL
+        outcome, wst, _, _, _, J, _ = NW.newton(*self._args(), np.ascontiguousarray(x, float), e.p, e.c, e.opts,
+                                                m.n_state, m.n_aux, self.tol, self.max_iter,
+                                                self.fd if fd is None else fd, scheme, self.halvings, True)
+        return (L.WALKED if outcome == NW.CONVERGED else wst), J
 
     def failed(self, status, reason) -> Gait:
         return failed_gait(self.model, np.full(self.model.n_state, np.nan), status, reason)
@@ -181,7 +181,7 @@ class Solver:
     def _newton(self, x0):
         e, m = self.eng, self.model
         return NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts, m.n_state, m.n_aux,
-                         self.tol, self.max_iter, self.fd, self.scheme, self.halvings)
+                         self.tol, self.max_iter, self.fd, self.scheme, self.halvings, False)
 
     def solve(self, x0, found_by="") -> Gait:
         self.tick()

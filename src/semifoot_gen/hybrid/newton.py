@@ -27,7 +27,7 @@ NEWTON_NAMES = ("converged", "step_failed", "singular_jacobian", "max_iterations
 FORWARD, CENTRAL, EXACT = 0, 1, 2
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, inline="always")
 def step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x, p, c, opts, n_full, n_aux, m):
     """(engine status, P(x), DP, EV, DEV): one step from x with its exact derivatives.
 
@@ -73,43 +73,6 @@ def step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac
     return L.WALKED, xn, DP, EV, DEV
 
 
-@nb.njit(cache=True, nogil=True)
-def jacobian(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x, fx, p, c, opts, n_full, n_aux, fd,
-             scheme):
-    """Finite-difference DP(x); fx = P(x) (used by the forward scheme).  Status != WALKED if a probe failed.
-
-    Forward probes that fail are retried on the other side of x.
-    """
-    d = x.shape[0]
-    J = np.empty((d, d))
-    zero = d - d  # a computed 0: a literal would compile a second step_map_var
-    for j in range(d):
-        hj = fd * max(1.0, abs(x[j]))
-        xp = x.copy()
-        xp[j] += hj
-        sp, fp, _, _, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, xp, p, c, opts, n_full, n_aux, zero)
-        if scheme == CENTRAL:
-            if sp != L.WALKED:
-                return sp, J
-            xm = x.copy()
-            xm[j] -= hj
-            sm, fm, _, _, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, xm, p, c, opts, n_full, n_aux, zero)
-            if sm != L.WALKED:
-                return sm, J
-            for i in range(d):
-                J[i, j] = (fp[i] - fm[i]) / (2.0 * hj)
-        else:
-            if sp != L.WALKED:
-                xp[j] = x[j] - hj
-                sp, fp, _, _, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, xp, p, c, opts, n_full, n_aux, zero)
-                if sp != L.WALKED:
-                    return sp, J
-                hj = -hj
-            for i in range(d):
-                J[i, j] = (fp[i] - fx[i]) / hj
-    return L.WALKED, J
-
-
 @nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _inf(v):
     r = 0.0
@@ -118,61 +81,104 @@ def _inf(v):
     return r
 
 
+_START, _PROBE, _TRIAL = 0, 1, 2  # what the one evaluation of the step map in newton was for
+
+
 @nb.njit(cache=True, nogil=True)
 def newton(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x0, p, c, opts, n_full, n_aux, tol,
-           max_iter, fd, scheme, halvings):
-    """Newton on P(x) - x.
+           max_iter, fd, scheme, halvings, jac_only):
+    """Newton on P(x) - x, or (``jac_only``) the Jacobian DP(x0) alone.
 
     Returns (outcome, engine status of the last failed step, x, residual,
     iterations, DP, EV): DP the exact dP/dx at x (scheme EXACT; with the
-    finite-difference schemes a d x 0 array) and EV the event rows of the step
-    from x (loop.walk).  Scheme EXACT needs the model's fjac, jjac, sjac; the
-    others take the null stand-ins.
+    finite-difference schemes a d x 0 array, or with ``jac_only`` their
+    DP(x0)) and EV the event rows of the step from x (loop.walk).  Scheme
+    EXACT needs the model's fjac, jjac, sjac; the others take the null
+    stand-ins.  Forward probes that fail are retried on the other side of x.
+
+    Every evaluation of P (the start, the finite-difference probes, the
+    trial steps) goes through one call of step_map_var, so the walk loop is
+    compiled into this function once.
     """
-    x = x0.copy()
-    d = x.shape[0]
+    d = x0.shape[0]
     mv = d if scheme == EXACT else 0
-    st, fx, DP, EV, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x, p, c, opts,
-                                     n_full, n_aux, mv)
-    if st != L.WALKED:
-        return STEP_FAILED, st, x, math.inf, 0, DP, EV
-    F = fx - x
-    res = _inf(F)
     h = math.sqrt(fd * 1e-3) if scheme == FORWARD else fd
-    for it in range(max_iter):
-        if res < tol:
-            return CONVERGED, L.WALKED, x, res, it, DP, EV
+    x = x0.copy()
+    F = np.zeros(d)
+    res = math.inf
+    J = np.empty((d, d))
+    fplus = np.empty(d)
+    fx = np.empty(d)
+    dx = np.zeros(d)
+    DP = np.full((d, mv), np.nan)
+    EV = np.empty((0, L.EV_Y + 2 * n_full + n_aux))
+    phase, it, j, hj, side, lam, tries = _START, 0, 0, 0.0, 1.0, 1.0, 0
+    xe = x0.copy()
+    while True:
+        st, fe, DPe, EVe, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, xe, p, c,
+                                           opts, n_full, n_aux, mv if phase != _PROBE else 0)
+        if phase == _START:
+            if st != L.WALKED:
+                return STEP_FAILED, st, x, math.inf, 0, DP, EVe
+            F = fe - x
+            res, DP, EV = _inf(F), DPe, EVe
+        elif phase == _TRIAL:
+            Ft = fe - xe
+            if st == L.WALKED and (_inf(Ft) < res or _inf(Ft) < tol):
+                x, F, res, DP, EV = xe, Ft, _inf(Ft), DPe, EVe
+                it += 1
+            else:  # halve while the map fails or |F| grows
+                tries += 1
+                lam *= 0.5
+                if tries <= halvings:
+                    xe = x + lam * dx
+                    continue
+                if res < 100.0 * tol:
+                    return CONVERGED, L.WALKED, x, res, it + 1, DP, EV
+                return NO_PROGRESS, st, x, res, it + 1, DP, EV
+        else:  # a finite-difference probe of column j
+            if st != L.WALKED:
+                if scheme == CENTRAL or side < 0.0:
+                    return STEP_FAILED, st, x, res, it, DP, EV
+                side = -1.0
+                xe = x.copy()
+                xe[j] -= hj
+                continue
+            if scheme == CENTRAL and side > 0.0:
+                fplus[:] = fe
+                side = -1.0
+                xe = x.copy()
+                xe[j] -= hj
+                continue
+            for i in range(d):
+                J[i, j] = (fplus[i] - fe[i]) / (2.0 * hj) if scheme == CENTRAL else (fe[i] - fx[i]) / (side * hj)
+            j += 1
+        if phase != _PROBE:  # a new iterate x: converged, out of iterations, or its Jacobian next
+            if not jac_only and res < tol:
+                return CONVERGED, L.WALKED, x, res, it, DP, EV
+            if not jac_only and it >= max_iter:
+                return MAX_ITER, L.WALKED, x, res, it, DP, EV
+            j = 0
+            fx = F + x
+        if scheme != EXACT and j < d:
+            phase, side = _PROBE, 1.0
+            hj = h * max(1.0, abs(x[j]))
+            xe = x.copy()
+            xe[j] += hj
+            continue
         if scheme == EXACT:
-            J = DP.copy()
-        else:
-            sj, J = jacobian(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x, F + x, p, c, opts,
-                             n_full, n_aux, h, scheme)
-            if sj != L.WALKED:
-                return STEP_FAILED, sj, x, res, it, DP, EV
+            for i in range(d):
+                for k in range(d):
+                    J[i, k] = DP[i, k]
+        if jac_only:
+            return CONVERGED, L.WALKED, x, res, it, J, EV
         for i in range(d):
             J[i, i] -= 1.0
         dx, det = SM.solve_vec(J, -F)
         if abs(det) < 1e-14:
             return SINGULAR_JACOBIAN, L.WALKED, x, res, it, DP, EV
-        # keep the angle step modest; halve while the map fails or |F| grows
+        # keep the angle step modest
         lam = min(1.0, 0.2 / max(abs(dx[0]), 1e-300), 2.0 / max(_inf(dx), 1e-300))
-        accepted = False
-        for _ in range(halvings + 1):
-            xt = x + lam * dx
-            st, ft, DPt, EVt, _ = step_map_var(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, xt, p,
-                                               c, opts, n_full, n_aux, mv)
-            if st == L.WALKED:
-                Ft = ft - xt
-                rt = _inf(Ft)
-                if rt < res or rt < tol:
-                    x, F, res, DP, EV = xt, Ft, rt, DPt, EVt
-                    accepted = True
-                    break
-            lam *= 0.5
-        if not accepted:
-            if res < 100.0 * tol:
-                return CONVERGED, L.WALKED, x, res, it + 1, DP, EV
-            return NO_PROGRESS, st, x, res, it + 1, DP, EV
-    if res < tol:
-        return CONVERGED, L.WALKED, x, res, max_iter, DP, EV
-    return MAX_ITER, L.WALKED, x, res, max_iter, DP, EV
+        phase, tries = _TRIAL, 0
+        xe = x + lam * dx
+
