@@ -10,6 +10,8 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
+	@# compile the kernels into numba's cache on every core (not fatal: they compile on first use otherwise)
+	$(VENV)/bin/semifoot warm || echo "semifoot warm failed: the kernels will compile on first use"
 	touch $(STAMP)
 
 ## the main job: reproduce the paper into out/

@@ -256,6 +256,18 @@ def cmd_gait_map(args) -> int:
     return A.EXIT_OK
 
 
+def cmd_warm(args) -> int:
+    from semifoot_gen import warm
+
+    if args.processes is not None and args.processes < 1:
+        raise CLIError(f"--processes must be >= 1; got {args.processes}")
+    t0 = time.perf_counter()
+    times = warm.warm(args.model, args.processes)
+    parts = ", ".join(f"{k} {v:.1f} s" for k, v in sorted(times.items()))
+    print(f"warm: compiled {parts}; {time.perf_counter() - t0:.1f} s in all")
+    return A.EXIT_OK
+
+
 def cmd_figures(args) -> int:
     from semifoot_gen import figures
 
@@ -335,7 +347,7 @@ def _report(prefix: str, exc: BaseException, debug: bool, argv: list) -> int:
 
 def build_parser():
     """The ``semifoot`` argparse parser (cli_parser.py), wired to the cmd_* functions here."""
-    return cli_parser.build_parser({"derive": cmd_derive, "sweep": cmd_sweep, "gait": cmd_gait, "gait_map": cmd_gait_map,
+    return cli_parser.build_parser({"derive": cmd_derive, "warm": cmd_warm, "sweep": cmd_sweep, "gait": cmd_gait, "gait_map": cmd_gait_map,
                                     "figures": cmd_figures, "claims": cmd_claims, "paper": cmd_paper})
 
 

@@ -56,7 +56,7 @@ def _add_compute(sub, fmt, cmds):
 
 
 def build_parser(cmds: dict) -> argparse.ArgumentParser:
-    """The parser; each subcommand sets ``func`` to ``cmds[name]`` (names: derive, sweep, gait, gait_map, figures, claims, paper)."""
+    """The parser; each subcommand sets ``func`` to ``cmds[name]`` (names: derive, warm, sweep, gait, gait_map, figures, claims, paper)."""
     fmt = argparse.RawDescriptionHelpFormatter
     ap = Parser(
         prog=PROG,
@@ -76,6 +76,13 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="only compare a fresh derivation with generated/ (exit 1 on a difference)")
     p.add_argument("--out", type=Path, help="write into this folder instead of generated/")
     p.set_defaults(func=cmds["derive"])
+    p = sub.add_parser("warm", help="compile the engine and the models into numba's cache ahead of first use, on every core",
+                       description="Fills numba's on-disk cache (after an install, a numba upgrade or `make derive`) so "
+                       "that the first gait of a session does not wait for compilation.", epilog=EXIT_CODES,
+                       formatter_class=fmt)
+    p.add_argument("--model", action="append", metavar="NAME", help="only this model (repeatable; default: every registered one)")
+    p.add_argument("-j", "--processes", type=int, metavar="N", help="worker processes (default: one per core)")
+    p.set_defaults(func=cmds["warm"])
     _add_compute(sub, fmt, cmds)
     for name, text in (
         ("figures", "Fig. 6 (a), (b), the compass UVPDW gait figures, Figs. 3 and 4 (PNG and PDF)"),

@@ -1,0 +1,130 @@
+"""Filling numba's on-disk cache before first use, one process per core: :func:`warm`, ``semifoot warm``.
+
+A fresh install (or a new numba, or ``make derive``) leaves the cache empty
+and the first gait of each model waits for its compilation (README,
+benchmarks).  :func:`warm` compiles ahead, in parallel: the shared engine
+(its compiled entry points, typed with stand-in functions of the model
+signatures, so no model is needed) and each registered model (its compiled
+functions and derivative functions, and the kernels its gait metrics call
+from Python) are separate tasks, spread over worker processes, largest
+first.  Every later process loads the machine code from the cache.
+Workers start with ``spawn`` (a fresh interpreter each, nothing inherited
+from a running numba).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+
+import numpy as np
+
+ENGINE = "engine"
+_ORDER = ("convex", ENGINE, "kneed", "compass")  # measured largest first; others follow
+
+
+def tasks(models=None) -> list[str]:
+    """The warm-up tasks: the engine and the named (default: every registered) models, largest first."""
+    from semifoot_gen.models import registry
+
+    names = [m.name for m in registry.models()] if models is None else [registry.model_named(m).name for m in models]
+    out = [ENGINE, *names]
+    return sorted(out, key=lambda t: _ORDER.index(t) if t in _ORDER else len(_ORDER))
+
+
+def warm(models=None, processes=None) -> dict:
+    """Compile the engine and the models into numba's cache, in ``processes`` workers (default: every core).
+
+    models: registry names (default: all registered).  Returns
+    {task: seconds of its worker}.  Raises the first task's error (e.g. an
+    unknown model) before any worker starts.
+    """
+    todo = tasks(models)
+    n = max(1, min(len(todo), processes or os.cpu_count() or 1))
+    if n == 1:
+        return dict(map(_timed, todo))
+    with mp.get_context("spawn").Pool(n) as pool:
+        return dict(pool.imap_unordered(_timed, todo))
+
+
+def _timed(task: str) -> tuple[str, float]:
+    t0 = time.perf_counter()
+    if task == ENGINE:
+        compile_engine()
+    else:
+        compile_model(task)
+    return task, time.perf_counter() - t0
+
+
+def compile_model(name: str) -> None:
+    """A model's compiled functions, its derivative functions and the kernels its metrics call."""
+    from semifoot_gen.models import registry
+
+    model = registry.model_named(name)
+    model.funcs, model.output_func
+    if model.variational:
+        model.jac_funcs
+    params = model.params_class()
+    p = model.vector(params)
+    model.landmark_values(np.zeros(model.n_dof), p)
+    model.kernels.energy(np.zeros(model.n_dof), np.zeros(model.n_dof), p)
+
+
+def compile_engine() -> None:
+    """The engine's entry points (hybrid/newton.py, hybrid/loop.py), called as the analyses call them.
+
+    The stand-ins fail at once (to_full and reset return -1), so every call
+    returns straight after compiling; the argument types are those of the
+    analyses' calls (analysis/engine.py, analysis/gait.py, analysis/simulate.py).
+    """
+    from semifoot_gen.hybrid import loop as LP
+    from semifoot_gen.hybrid import newton as NW
+    from semifoot_gen.hybrid import variational as V
+
+    rhs, guard, check, reset, to_full, to_section, output = stand_ins()
+    x, y, p, c, opts = np.zeros(3), np.zeros(4), np.zeros(8), np.zeros(12), np.ones(5)
+    flow = (rhs, guard, check, reset, to_full, to_section, *V.NULLS)
+    for scheme, jac_only in ((NW.EXACT, False), (NW.CENTRAL, True)):
+        NW.newton(*flow, x, p, c, opts, 4, 5, 1e-9, 2, 1e-6, int(scheme), 3, bool(jac_only))
+    NW.step_map_var(*flow, x, p, c, opts, 4, 5, 3)
+    LP.walk(rhs, guard, check, reset, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, y, np.zeros((4, 0)), 0, p, c, 1, opts, 5,
+            False)
+    Y, MS = np.zeros((1, 4)), np.zeros((1, 2), dtype=np.int64)
+    LP.outputs(output, Y, MS, p, c)
+    LP.rates(rhs, Y, MS, p, c)
+
+
+def stand_ins() -> tuple:
+    """Compiled functions with the model signatures (hybrid/layout.py) that fail at once."""
+    import numba as nb
+
+    from semifoot_gen.hybrid import layout as L
+
+    sigs = (L.RHS_SIG, L.GUARD_SIG, L.CHECK_SIG, L.RESET_SIG, L.SECTION_SIG, L.SECTION_SIG, L.OUTPUT_SIG)
+    plain = (_rhs, _guard, _check, _reset, _section, _section, _output)
+    return tuple(nb.cfunc(s, cache=True)(f) for s, f in zip(sigs, plain))
+
+
+def _rhs(mode, t, y, p, c, dy):
+    return -1
+
+
+def _guard(mode, t, y, p, c):
+    return 1.0
+
+
+def _check(mode, t, y, p, c):
+    return 1
+
+
+def _reset(mode, t, y, p, c, y_new, aux):
+    return -1
+
+
+def _section(x, p, y):
+    return -1
+
+
+def _output(mode, t, y, p, c, out):
+    return -1
