@@ -81,6 +81,21 @@ def _inf(v):
     return r
 
 
+@nb.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _newton_step(J, F):
+    """(dx, lam): the Newton direction of (DP - I) dx = -F (J holds DP, overwritten) and its first step length.
+
+    lam = 0 for a singular DP - I; else at most 1, keeping the angle step
+    within 0.2 rad and every entry within 2.
+    """
+    for i in range(J.shape[0]):
+        J[i, i] -= 1.0
+    dx, det = SM.solve_vec(J, -F)
+    if abs(det) < 1e-14:
+        return dx, 0.0
+    return dx, min(1.0, 0.2 / max(abs(dx[0]), 1e-300), 2.0 / max(_inf(dx), 1e-300))
+
+
 _START, _PROBE, _TRIAL = 0, 1, 2  # what the one evaluation of the step map in newton was for
 
 
@@ -89,16 +104,11 @@ def newton(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x0, 
            max_iter, fd, scheme, halvings, jac_only):
     """Newton on P(x) - x, or (``jac_only``) the Jacobian DP(x0) alone.
 
-    Returns (outcome, engine status of the last failed step, x, residual,
-    iterations, DP, EV): DP the exact dP/dx at x (scheme EXACT; with the
-    finite-difference schemes a d x 0 array, or with ``jac_only`` their
-    DP(x0)) and EV the event rows of the step from x (loop.walk).  Scheme
-    EXACT needs the model's fjac, jjac, sjac; the others take the null
-    stand-ins.  Forward probes that fail are retried on the other side of x.
-
-    Every evaluation of P (the start, the finite-difference probes, the
-    trial steps) goes through one call of step_map_var, so the walk loop is
-    compiled into this function once.
+    Returns (outcome, engine status of the last failed step, x, residual, iterations, DP, EV): DP the
+    exact dP/dx at x (scheme EXACT; else d x 0, or with ``jac_only`` the difference DP(x0)), EV the
+    events of the step from x (loop.walk).  EXACT needs the model's fjac, jjac, sjac; the others take
+    the null stand-ins.  Failed forward probes are retried on the other side of x.  Every evaluation
+    of P (start, probes, trial steps) is one call of step_map_var: the walk loop is compiled in once.
     """
     d = x0.shape[0]
     mv = d if scheme == EXACT else 0
@@ -136,15 +146,10 @@ def newton(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x0, 
                 if res < 100.0 * tol:
                     return CONVERGED, L.WALKED, x, res, it + 1, DP, EV
                 return NO_PROGRESS, st, x, res, it + 1, DP, EV
-        else:  # a finite-difference probe of column j
-            if st != L.WALKED:
-                if scheme == CENTRAL or side < 0.0:
-                    return STEP_FAILED, st, x, res, it, DP, EV
-                side = -1.0
-                xe = x.copy()
-                xe[j] -= hj
-                continue
-            if scheme == CENTRAL and side > 0.0:
+        else:  # a finite-difference probe of column j: central's minus side next, or forward's retry there
+            if st != L.WALKED and (scheme == CENTRAL or side < 0.0):
+                return STEP_FAILED, st, x, res, it, DP, EV
+            if st != L.WALKED or (scheme == CENTRAL and side > 0.0):
                 fplus[:] = fe
                 side = -1.0
                 xe = x.copy()
@@ -167,18 +172,12 @@ def newton(rhs, guard, check, reset, to_full, to_section, fjac, jjac, sjac, x0, 
             xe[j] += hj
             continue
         if scheme == EXACT:
-            for i in range(d):
-                for k in range(d):
-                    J[i, k] = DP[i, k]
+            J[:, :] = DP
         if jac_only:
             return CONVERGED, L.WALKED, x, res, it, J, EV
-        for i in range(d):
-            J[i, i] -= 1.0
-        dx, det = SM.solve_vec(J, -F)
-        if abs(det) < 1e-14:
+        dx, lam = _newton_step(J, F)
+        if lam == 0.0:
             return SINGULAR_JACOBIAN, L.WALKED, x, res, it, DP, EV
-        # keep the angle step modest
-        lam = min(1.0, 0.2 / max(abs(dx[0]), 1e-300), 2.0 / max(_inf(dx), 1e-300))
         phase, tries = _TRIAL, 0
         xe = x + lam * dx
 
