@@ -101,11 +101,25 @@ def baseline_tree(tmp) -> str | None:
     return str(Path(tmp) / "base" / "src")
 
 
+def warm_up(cache) -> float:
+    """Wall time [s] of `semifoot warm` for the two benchmark models into an empty cache (one worker per core)."""
+    import time
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "semifoot_gen.cli", "warm", "--model", "compass", "--model", "kneed"],
+                   env=env, capture_output=True, text=True, check=True, cwd=cache)
+    return time.perf_counter() - t0
+
+
 def main():
     print(machine())
-    with tempfile.TemporaryDirectory() as c1, tempfile.TemporaryDirectory() as c2, tempfile.TemporaryDirectory() as tb:
+    with tempfile.TemporaryDirectory() as c1, tempfile.TemporaryDirectory() as c2, tempfile.TemporaryDirectory() as tb, \
+            tempfile.TemporaryDirectory() as c3:
         cold = run(OURS, c1)
         warm = run(OURS, c1)
+        ahead = warm_up(c3)
+        after = run(OURS, c3)
         src = baseline_tree(tb)
         old = run(OLD, c2, src) if src else None
         old_warm = run(OLD, c2, src) if src else None
@@ -113,6 +127,8 @@ def main():
             for k in ("imports", "compass_model", "kneed_model", "compass_gait", "kneed_gait", "total")]
     print("empty numba cache (cold) vs warm cache; compass: UVPDW phi=0.02, R=0.3 m; kneed: UVPDW phi=0.015, R=0.4 m")
     print(table(["stage", "cold", "warm", f"baseline {BASELINE}, cold"], rows))
+    print(f"semifoot warm (engine, compass, kneed; {os.cpu_count()} processes) into an empty cache: {ahead:.1f} s; "
+          f"then import + both first gaits: {after['total']:.2f} s")
     if old:
         print(f"cold total: {old['total'] / cold['total']:.1f}x faster than the baseline (target: <= 20 s; warm <= 2 s)")
         rows = [[name, f"{warm[k] * 1e3:.3f} ms", f"{old_warm[k] * 1e3:.3f} ms", f"{old_warm[k] / warm[k]:.2f}"]

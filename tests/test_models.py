@@ -163,3 +163,19 @@ def test_section_round_trip(model):
     slv = solver(params, ctrl)
     x = np.array([-0.25, 1.1, 0.4])
     np.testing.assert_allclose(slv.section(slv.full(x)), x, atol=1e-14)
+
+
+@pytest.mark.parametrize("g_new", [1.0, 100.0])
+def test_gaits_scale_with_gravity_and_the_defaults_find_them(case, g_new):
+    """Similarity: with g -> g', t -> t sqrt(g / g') the equations of motion (and the UVPDW law, u ~ g) are
+    unchanged, so the gait has the same angles and multipliers, rates times s = sqrt(g' / g) and the
+    period over s.  The default search must find it in any units (Garcia's g = l = 1 included)."""
+    model, params, ctrl, g = case
+    s = math.sqrt(g_new / params.g)
+    h = sg.find_gait(params.replace(g=g_new), ctrl)
+    assert h.converged, f"{model.name} at g = {g_new}: {h.reason}"
+    nd = model.n_dof
+    assert np.allclose(h.state[:nd], g.state[:nd], rtol=0, atol=1e-8)
+    assert np.allclose(h.state[nd:], s * g.state[nd:], rtol=0, atol=1e-8 * s)
+    assert h.period == pytest.approx(g.period / s, rel=1e-8)
+    assert np.allclose(np.sort(np.abs(h.multipliers)), np.sort(np.abs(g.multipliers)), atol=1e-7)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from semifoot_gen.impact import convex as IC
+from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
 
 UNBOUNDED = dict(psi_heel=-0.5 * math.pi, psi_toe=0.5 * math.pi)
 
@@ -18,9 +19,7 @@ def delta(params) -> float:
 
 def guesses(params, controller) -> list:
     """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the compass gaits of Table I, shifted by delta."""
-    g = params.gamma + delta(params)
-    return [np.array([g - a, w1, w2]) for a, w1, w2 in
-            ((0.27, 1.1, 0.38), (0.2, 1.0, 0.3), (0.35, 1.3, 0.5), (0.15, 0.8, 0.1), (0.3, 1.5, 0.8))]
+    return section_starts(params.gamma + delta(params), TABLE_I_STARTS, params.g, params.l)
 
 
 def anchors(params, controller) -> list:

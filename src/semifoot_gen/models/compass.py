@@ -33,6 +33,7 @@ from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.impact import two_link
 from semifoot_gen.impact.two_link import heel_strike_core
+from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
 from semifoot_gen.models.base import HybridModel
 from semifoot_gen.models.registry import register
 from semifoot_gen.params import CompassParams
@@ -258,10 +259,8 @@ def engine_vector(params, impact_params) -> np.ndarray:
 
 
 def guesses(params, controller) -> list:
-    """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the compass gaits of Table I."""
-    g = params.gamma
-    return [np.array([g - a, w1, w2]) for a, w1, w2 in
-            ((0.27, 1.1, 0.38), (0.2, 1.0, 0.3), (0.35, 1.3, 0.5), (0.15, 0.8, 0.1), (0.3, 1.5, 0.8))]
+    """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the compass gaits of Table I (rates in sqrt(g / l))."""
+    return section_starts(params.gamma, TABLE_I_STARTS, params.g, params.l)
 
 
 def anchors(params, controller) -> list:

@@ -52,6 +52,7 @@ from semifoot_gen.models._kneed_flow import (  # noqa: F401  (hip_torque, accel:
     FREE, LOCKED, NP, RESET_SINGULAR, TH1, TH2, TH3, W1, W2, W3, accel, hip_torque, next_free,
 )
 from semifoot_gen.models._kneed_jac import flow_jac, jump_jac, section_jac
+from semifoot_gen.models._starts import section_starts
 from semifoot_gen.models.base import HybridModel, ModelOption
 from semifoot_gen.models.registry import register
 
@@ -148,9 +149,9 @@ def engine_vector(params, impact_params) -> np.ndarray:
 
 
 def guesses(params, controller) -> list:
-    g = params.gamma
-    return [np.array([g - a, w1, w2]) for a, w1, w2 in
-            ((0.25, 1.2, 0.0), (0.25, 1.0, 0.4), (0.2, 1.0, 0.0), (0.3, 1.2, -0.4), (0.16, 0.9, 0.0))]
+    """Post-impact section points (theta1+, dtheta1+, dtheta2+) near the kneed gaits (rates in sqrt(g / l1))."""
+    return section_starts(params.gamma, ((0.25, 1.2, 0.0), (0.25, 1.0, 0.4), (0.2, 1.0, 0.0), (0.3, 1.2, -0.4),
+                                         (0.16, 0.9, 0.0)), params.g, params.l1)
 
 
 def anchors(params, controller) -> list:
