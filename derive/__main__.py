@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DERIVE_DIR = ROOT / "derive"
 GENERATED_DIR = ROOT / "generated"
 SYMPY_PIN = "1.14.0"  # keep equal to the `derive` extra in pyproject.toml
-KERNEL_API = 2  # bump when a kernel's signature changes; src/semifoot_gen/_kernels.py checks it
+KERNEL_API = 3  # bump when a kernel's signature changes; src/semifoot_gen/_kernels.py checks it
 
 
 def derive_sources_hash() -> str:

@@ -14,6 +14,11 @@ symbolically:
 * impact: the KKT residual R = [Mbar (dq+ - H dtheta-) + J_I^T lambda; J_I dq+]
   of eqs. (10)-(15) and lambda^T J_I H dtheta- (= -2 Delta E at the solution)
   at given (dq+, lambda); d(dq+, lambda)/dx = -[[Mbar, J_I^T], [J_I, 0]]^-1 dR/dx.
+
+Partials in the state (and the contacts' sole parameters c1, c2) and in the
+parameters p are separate kernels (``*_p``), and so is the energy change's
+gradient, so that the Newton solver's exact Jacobian (state columns only)
+compiles none of the parameter kernels.
 """
 
 from __future__ import annotations
@@ -104,30 +109,61 @@ def build(args):
     th, dth, p, c1a = args["th"], args["dth"], args["p"], args["c1"]
     c2a = Arg("c2", C.c2, "rad: sole parameter of the landing leg's contact point s(c2)")
     ks = _stance(None, "", args) + _stance(C.c1, "_pivot", args)
-    clear = C.swing_point_clearance().subs(C.TO_TH)
+    clear = sp.Matrix([C.swing_point_clearance().subs(C.TO_TH)])
+    guard_note = "The heel-strike guard is swing_point_clearance / (2 sin(theta_H / 2)) with c2 = clamp(theta2 - gamma, psi_heel, psi_toe)."
     ks.append(
         Kernel(
             "clearance_grad",
-            "Gradient of swing_point_clearance [m/rad; 1 per unit of p] w.r.t. [theta1, theta2, c1, c2, p (13)] (17).",
+            "Gradient of swing_point_clearance [m/rad] w.r.t. [theta1, theta2, c1, c2] (4).",
             [th, c1a, c2a, p],
-            sp.Matrix([clear]).jacobian([C.th1, C.th2, C.c1, C.c2] + C.PARAMS).T,
-            notes=["The heel-strike guard is swing_point_clearance / (2 sin(theta_H / 2)) with c2 = clamp(theta2 - gamma, psi_heel, psi_toe)."],
+            clear.jacobian([C.th1, C.th2, C.c1, C.c2]).T,
+            notes=[guard_note],
+        )
+    )
+    ks.append(
+        Kernel(
+            "clearance_grad_p",
+            "Gradient of swing_point_clearance [1 per unit of p] w.r.t. p (13), at fixed c1, c2.",
+            [th, c1a, c2a, p],
+            clear.jacobian(C.PARAMS).T,
+            notes=[guard_note, "The parameter columns, for sensitivities only (the clamps' c1, c2 columns are in clearance_grad)."],
         )
     )
     dqp = Arg("dqp", list(DQP), "post-impact extended rates dq+ [m/s, rad/s]")
     lam = Arg("lam", list(LAM), "impulse lambda_I [N s]")
     rows = _impact_rows()
+    residual = rows[:10, :]
+    kkt = "R = [Mbar (dq+ - dq-) + J_I^T lambda; J_I dq+], dq- = H dtheta-"
+    solve = "R = 0 at the impact; d(dq+, lambda)/dx = -[[Mbar, J_I^T], [J_I, 0]]^-1 dR/dx."
+    pivots = "H = pre_impact_map_pivot (leg 1 turning about s(c1)), J_I = impact_jacobian_pivot (leg 2 landing on s(c2))."
+    impact_args = [th, dth, c1a, c2a, dqp, lam, p]
     ks.append(
         Kernel(
             "impact_jac",
-            "d[R (10); lambda^T J_I dq-]/d[theta1, theta2, dtheta1, dtheta2, c1, c2, p (13)] (11 x 19) of the "
-            "heel-strike at fixed (dq+, lambda): R = [Mbar (dq+ - dq-) + J_I^T lambda; J_I dq+], dq- = H dtheta-.",
-            [th, dth, c1a, c2a, dqp, lam, p],
-            rows.jacobian(STATE + [C.c1, C.c2] + C.PARAMS),
+            f"dR/d[theta1, theta2, dtheta1, dtheta2, c1, c2] (10 x 6) of the heel-strike at fixed (dq+, lambda): {kkt}.",
+            impact_args,
+            residual.jacobian(STATE + [C.c1, C.c2]),
+            notes=[pivots, solve],
+        )
+    )
+    ks.append(
+        Kernel(
+            "impact_jac_p",
+            f"dR/d p (13) (10 x 13) of the heel-strike at fixed (dq+, lambda): {kkt}.",
+            impact_args,
+            residual.jacobian(C.PARAMS),
+            notes=[pivots, solve, "The parameter columns, for sensitivities only."],
+        )
+    )
+    ks.append(
+        Kernel(
+            "impact_energy_grad",
+            "d(lambda^T J_I dq-)/d[theta1, theta2, dtheta1, dtheta2, c1, c2, p (13)] (19) at fixed (dq+, lambda), dq- = H dtheta-.",
+            impact_args,
+            rows[10, :].jacobian(STATE + [C.c1, C.c2] + C.PARAMS).T,
             notes=[
-                "H = pre_impact_map_pivot (leg 1 turning about s(c1)), J_I = impact_jacobian_pivot (leg 2 landing on s(c2)).",
-                "R = 0 at the impact; d(dq+, lambda)/dx = -[[Mbar, J_I^T], [J_I, 0]]^-1 dR/dx;",
-                "Delta E = -1/2 lambda^T J_I dq-, so d Delta E/dx = -1/2 (row 10 + (J_I dq-)^T d lambda/dx).",
+                pivots,
+                "Delta E = -1/2 lambda^T J_I dq-, so d Delta E/dx = -1/2 (this + (J_I dq-)^T d lambda/dx); energy sensitivities only.",
             ],
         )
     )

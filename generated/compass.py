@@ -596,23 +596,35 @@ def heel_strike_guard(th, p):
 # Total ops: 2
 @nb.njit(cache=True, nogil=True)
 def heel_strike_guard_gradient(th, p, out):
-    """d(2 gamma - theta1 - theta2)/d[theta (2), p (8)].
+    """d(2 gamma - theta1 - theta2)/d theta (2).
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle)
       p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
-      out: float64[10], filled in place
+      out: float64[2], filled in place
     """
     out[0] = -1.0
     out[1] = -1.0
+
+
+# Total ops: 0
+@nb.njit(cache=True, nogil=True)
+def heel_strike_guard_parameter_gradient(th, p, out):
+    """d(2 gamma - theta1 - theta2)/d p (8), in the order of p.
+
+    Arguments, in order:
+      th: float64[2] = [th1, th2]  (rad: stance angle, swing angle)
+      p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
+      out: float64[8], filled in place
+    """
+    out[0] = 0.0
+    out[1] = 0.0
     out[2] = 0.0
     out[3] = 0.0
     out[4] = 0.0
     out[5] = 0.0
-    out[6] = 0.0
+    out[6] = 2.0
     out[7] = 0.0
-    out[8] = 2.0
-    out[9] = 0.0
 
 
 # Total ops: 41
@@ -995,19 +1007,19 @@ def heel_strike_blocks(th, p, out):
     out[2, 1, 1] = t34 - t35 + t36
 
 
-# Total ops: 348
+# Total ops: 100
 @nb.njit(cache=True, nogil=True)
 def heel_strike_residual_jacobian(th, dth, wp, p, out):
-    """d(A w+ - B dtheta^-)/d[theta (2), p (8)] at fixed w+ = [w1p, w2p] and dtheta^- (2 x 10).
+    """d(A w+ - B dtheta^-)/d theta (2) at fixed w+ = [w1p, w2p] and dtheta^- (2 x 2).
 
     Arguments, in order:
       th: float64[2] = [th1, th2]  (rad: stance angle, swing angle)
       dth: float64[2] = [dth1, dth2]  (rad/s)
       wp: float64[2] = [w1p, w2p]  (rad/s: post-impact extended rates, leg 1, leg 2)
       p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
-      out: float64[2, 10], filled in place
+      out: float64[2, 2], filled in place
 
-    dw+/d[theta, p] = -A^-1 (this); dw+/d dtheta^- = A^-1 B (derive/models/compass.py).
+    dw+/d theta = -A^-1 (this); dw+/d dtheta^- = A^-1 B (derive/models/compass.py).
     """
     th1 = th[0]
     th2 = th[1]
@@ -1021,131 +1033,163 @@ def heel_strike_residual_jacobian(th, dth, wp, p, out):
     a = p[3]
     R = p[4]
     gamma = p[6]
-    t0 = gamma - th1
-    t1 = math.sin(t0)
-    t2 = R*a
-    t3 = t1*t2
-    t4 = m*t3
-    t5 = R*l
-    t6 = t1*t5
-    t7 = m*t6
-    t8 = -t7
-    t9 = t4 + t8
-    t10 = t3 - t6
-    t11 = -th2
-    t12 = t11 + th1
-    t13 = math.sin(t12)
-    t14 = t13*t2
-    t15 = (l*l)
-    t16 = t13*t15
-    t17 = t13*t5
-    t18 = a*l
-    t19 = t13*t18
-    t20 = t14 + t16 - t17 - t19
-    t21 = t10 + t20
-    t22 = -t20
-    t23 = m*w2p
-    t24 = 2.0*t18
-    t25 = (a*a)
-    t26 = t15 + t25
-    t27 = math.cos(t0)
-    t28 = t2*t27
-    t29 = t27*t5
-    t30 = t28 - t29
-    t31 = -t18 - t2 + t25 + t5
-    t32 = math.cos(t12)
-    t33 = t15*t32
-    t34 = t32*t5
-    t35 = t2*t32
-    t36 = t18*t32 + t30 - t33 + t34 - t35
-    t37 = a*m
-    t38 = 2.0*t37
-    t39 = l*m
-    t40 = 2.0*t39
-    t41 = t38 - t40
-    t42 = R*m
-    t43 = t27*t42
-    t44 = -t42
-    t45 = t37 + t44
-    t46 = -a*t32
-    t47 = l*t32
-    t48 = 2.0*t47
-    t49 = R*t27
-    t50 = R*t32
-    t51 = t49 - t50
-    t52 = -t46 - t48 - t51
-    t53 = t38 - t39 + t44
-    t54 = t47 + t51
-    t55 = t27*t37
-    t56 = t27*t39
-    t57 = -t37 + t39
-    t58 = l*t27
-    t59 = a*t27 + t46 + t47 - t58
-    t60 = -t10
-    t61 = (R*R)
-    t62 = mH*t61
-    t63 = t1*t62
-    t64 = 2.0*t61
-    t65 = m*t64
-    t66 = t1*t65
-    t67 = mH*t6
-    t68 = 2.0*m
-    t69 = 2.0*mH
-    t70 = mH*t16 + t13*t62 + t13*t65 - t14*t68 - t17*t68 - t17*t69 + t19*t68
-    t71 = gamma + t11
-    t72 = math.sin(t71)
-    t73 = m*t72
-    t74 = t2*t73
-    t75 = t5*t73
-    t76 = t74 - t75
-    t77 = 2.0*t2
-    t78 = 2.0*t5
-    t79 = mH*t72
-    t80 = 4.0*t61
-    t81 = -t64*t79 + t73*t77 + t73*t78 - t73*t80 + t78*t79
-    t82 = t5*t79 - t62*t72 - t65*t72 + t74 + t75
-    t83 = math.cos(t71)
-    t84 = t78*t83 - t78
-    t85 = -t64*t83 + t64
-    t86 = t61*t83
-    t87 = t5*t83
-    t88 = t29 - 2.0*t34 + t87
-    t89 = t2*t83
-    t90 = t42*t83
-    t91 = R*t69
-    t92 = t83*t91
-    t93 = 2.0*t42
-    t94 = t83*t93 - t93
-    t95 = l*t69 + t40
-    t96 = R*mH*t83
-    t97 = t50*t69
-    t98 = t32*t38
-    t99 = mH*t48
-    t100 = -t32*t93 + t43 + t90
-    t101 = t32*t40
-    t102 = t37*t83
-    t103 = t39*t83
-    t104 = 4.0*t42
-    out[0, 0] = -dth1*t9 + m*t21*w2p
-    out[0, 1] = t22*t23
-    out[0, 2] = 0.0
-    out[0, 3] = -dth1*(t30 + t31) + t36*w2p + w1p*(-t24 + t26)
-    out[0, 4] = -dth1*(-t43 - t45) + t23*t52 - t41*w1p
-    out[0, 5] = -dth1*(t43 + t53) + t23*t54 + t41*w1p
-    out[0, 6] = -dth1*(t55 - t56 + t57) + m*t59*w2p
-    out[0, 7] = 0.0
-    out[0, 8] = dth1*t9 + m*t60*w2p
-    out[0, 9] = -dth1 + w1p
-    out[1, 0] = -dth1*(t4 - t63 - t66 + t67 - t70 - t8) + m*t21*w1p
-    out[1, 1] = -dth1*(t70 + t82) - dth2*t76 + m*t22*w1p + t81*w2p
-    out[1, 2] = -dth1*(-t27*t61 + t32*t61 + t33 + t61 - t86 + t88) + w2p*(t15 + t84 + t85)
-    out[1, 3] = -dth1*(t24*t32 - t27*t64 + t28 + t32*t64 - 2.0*t35 + t85 + t88 + t89) - dth2*(t31 - t87 + t89) + t36*w1p + w2p*(t26 + t77*t83 - t77 + t80 + t84 - 4.0*t86)
-    out[1, 4] = -dth1*(mH*t49 + t100 + t96 - t97 + t98 + t99) - dth2*(-t45 - t90) + m*t52*w1p + w2p*(-t91 + t92 + t94 + t95)
-    out[1, 5] = -dth1*(t100 + t101) - dth2*(t53 + t90) + m*t54*w1p + w2p*(t38 + t94)
-    out[1, 6] = -dth1*(l*mH*t83 + mH*t58 - t101 + t102 + t103 + t104*t32 + t104 - 4.0*t43 - t49*t69 + t55 + t56 - 4.0*t90 + t91 - t92 + t97 - t98 - t99) - dth2*(t102 - t103 + t57) + m*t59*w1p + w2p*(8.0*R*m + 4.0*R*mH + 2.0*a*m*t83 + 2.0*l*m*t83 + 2.0*l*mH*t83 - t38 - 8.0*t90 - t95 - 4.0*t96)
-    out[1, 7] = 0.0
-    out[1, 8] = -dth1*(-t4 + t63 + t66 - t67 - t7 - t82) + dth2*t76 + m*t60*w1p - t81*w2p
-    out[1, 9] = -dth2 + w2p
+    t0 = math.sin(gamma - th1)
+    t1 = R*a
+    t2 = t0*t1
+    t3 = R*l
+    t4 = t0*t3
+    t5 = -m*t4
+    t6 = -th2
+    t7 = math.sin(t6 + th1)
+    t8 = t1*t7
+    t9 = (l*l)*t7
+    t10 = t3*t7
+    t11 = a*l*t7
+    t12 = -t10 - t11 + t8 + t9
+    t13 = t12 + t2 - t4
+    t14 = -t12
+    t15 = (R*R)
+    t16 = mH*t15
+    t17 = m*t15
+    t18 = 2.0*t17
+    t19 = 2.0*m
+    t20 = -2.0*mH*t10 + mH*t9 - t10*t19 + t11*t19 + t16*t7 + t18*t7 - t19*t8
+    t21 = math.sin(gamma + t6)
+    t22 = m*t21
+    t23 = t1*t22
+    t24 = t22*t3
+    t25 = mH*t21*t3
+    t26 = t16*t21
+    out[0, 0] = -dth1*(m*t2 + t5) + m*t13*w2p
+    out[0, 1] = m*t14*w2p
+    out[1, 0] = -dth1*(R*a*m*t0 + R*l*mH*t0 - t0*t16 - t0*t18 - t20 - t5) + m*t13*w1p
+    out[1, 1] = -dth1*(-t18*t21 + t20 + t23 + t24 + t25 - t26) - dth2*(t23 - t24) + m*t14*w1p + w2p*(-4.0*t17*t21 + 2.0*t23 + 2.0*t24 + 2.0*t25 - 2.0*t26)
+
+
+# Total ops: 309
+@nb.njit(cache=True, nogil=True)
+def heel_strike_residual_parameter_jacobian(th, dth, wp, p, out):
+    """d(A w+ - B dtheta^-)/d p (8) at fixed w+ = [w1p, w2p] and dtheta^- (2 x 8).
+
+    Arguments, in order:
+      th: float64[2] = [th1, th2]  (rad: stance angle, swing angle)
+      dth: float64[2] = [dth1, dth2]  (rad/s)
+      wp: float64[2] = [w1p, w2p]  (rad/s: post-impact extended rates, leg 1, leg 2)
+      p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
+      out: float64[2, 8], filled in place
+
+    dw+/d p = -A^-1 (this): the parameter columns, for sensitivities only.
+    """
+    th1 = th[0]
+    th2 = th[1]
+    dth1 = dth[0]
+    dth2 = dth[1]
+    w1p = wp[0]
+    w2p = wp[1]
+    mH = p[0]
+    m = p[1]
+    l = p[2]
+    a = p[3]
+    R = p[4]
+    gamma = p[6]
+    t0 = a*l
+    t1 = 2.0*t0
+    t2 = (a*a)
+    t3 = (l*l)
+    t4 = t2 + t3
+    t5 = gamma - th1
+    t6 = math.cos(t5)
+    t7 = R*a
+    t8 = t6*t7
+    t9 = R*l
+    t10 = t6*t9
+    t11 = -t10 + t8
+    t12 = -t0 + t2 - t7 + t9
+    t13 = -th2
+    t14 = math.cos(t13 + th1)
+    t15 = t14*t3
+    t16 = t14*t9
+    t17 = t14*t7
+    t18 = t0*t14 + t11 - t15 + t16 - t17
+    t19 = a*m
+    t20 = 2.0*t19
+    t21 = l*m
+    t22 = 2.0*t21
+    t23 = t20 - t22
+    t24 = R*m
+    t25 = t24*t6
+    t26 = -t24
+    t27 = t19 + t26
+    t28 = -a*t14
+    t29 = l*t14
+    t30 = 2.0*t29
+    t31 = R*t6
+    t32 = R*t14
+    t33 = t31 - t32
+    t34 = -t28 - t30 - t33
+    t35 = m*w2p
+    t36 = t20 - t21 + t26
+    t37 = t29 + t33
+    t38 = t19*t6
+    t39 = t21*t6
+    t40 = -t19 + t21
+    t41 = l*t6
+    t42 = a*t6 + t28 + t29 - t41
+    t43 = math.sin(t5)
+    t44 = t43*t7
+    t45 = m*t44
+    t46 = t43*t9
+    t47 = m*t46
+    t48 = R*l*t43 - t44
+    t49 = 2.0*t9
+    t50 = gamma + t13
+    t51 = math.cos(t50)
+    t52 = t49*t51 - t49
+    t53 = (R*R)
+    t54 = 2.0*t53
+    t55 = -t51*t54 + t54
+    t56 = t51*t53
+    t57 = t51*t9
+    t58 = t10 - 2.0*t16 + t57
+    t59 = t51*t7
+    t60 = 2.0*t7
+    t61 = t24*t51
+    t62 = 2.0*mH
+    t63 = R*t62
+    t64 = t51*t63
+    t65 = 2.0*t24
+    t66 = t51*t65 - t65
+    t67 = l*t62 + t22
+    t68 = R*mH*t51
+    t69 = t32*t62
+    t70 = t14*t20
+    t71 = mH*t30
+    t72 = -t14*t65 + t25 + t61
+    t73 = t14*t22
+    t74 = t19*t51
+    t75 = t21*t51
+    t76 = 4.0*t24
+    t77 = math.sin(t50)
+    t78 = m*t77
+    t79 = t7*t78
+    t80 = t78*t9
+    t81 = mH*t77
+    out[0, 0] = 0.0
+    out[0, 1] = -dth1*(t11 + t12) + t18*w2p + w1p*(-t1 + t4)
+    out[0, 2] = -dth1*(-t25 - t27) - t23*w1p + t34*t35
+    out[0, 3] = -dth1*(t25 + t36) + t23*w1p + t35*t37
+    out[0, 4] = -dth1*(t38 - t39 + t40) + m*t42*w2p
+    out[0, 5] = 0.0
+    out[0, 6] = -dth1*(-t45 + t47) + m*t48*w2p
+    out[0, 7] = -dth1 + w1p
+    out[1, 0] = -dth1*(t14*t53 + t15 - t53*t6 + t53 - t56 + t58) + w2p*(t3 + t52 + t55)
+    out[1, 1] = -dth1*(t1*t14 + t14*t54 - 2.0*t17 - t54*t6 + t55 + t58 + t59 + t8) - dth2*(t12 - t57 + t59) + t18*w1p + w2p*(t4 + t51*t60 + t52 + 4.0*t53 - 4.0*t56 - t60)
+    out[1, 2] = -dth1*(mH*t31 + t68 - t69 + t70 + t71 + t72) - dth2*(-t27 - t61) + m*t34*w1p + w2p*(-t63 + t64 + t66 + t67)
+    out[1, 3] = -dth1*(t72 + t73) - dth2*(t36 + t61) + m*t37*w1p + w2p*(t20 + t66)
+    out[1, 4] = -dth1*(l*mH*t51 + mH*t41 + t14*t76 - 4.0*t25 - t31*t62 + t38 + t39 - 4.0*t61 + t63 - t64 + t69 - t70 - t71 - t73 + t74 + t75 + t76) - dth2*(t40 + t74 - t75) + m*t42*w1p + w2p*(8.0*R*m + 4.0*R*mH + 2.0*a*m*t51 + 2.0*l*m*t51 + 2.0*l*mH*t51 - t20 - 8.0*t61 - t67 - 4.0*t68)
+    out[1, 5] = 0.0
+    out[1, 6] = -dth1*(2.0*m*t43*t53 + 2.0*m*t53*t77 + mH*t43*t53 - mH*t46 + mH*t53*t77 - t45 - t47 - t79 - t80 - t81*t9) - dth2*(-t79 + t80) + m*t48*w1p + w2p*(4.0*m*t53*t77 + 2.0*mH*t53*t77 - t49*t78 - t49*t81 - t60*t78)
+    out[1, 7] = -dth2 + w2p
 
 
 # Total ops: 505
@@ -1160,7 +1204,7 @@ def heel_strike_energy_gradient(th, dth, wp, p, out):
       p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
       out: float64[10], filled in place
 
-    d(Delta E_hs)/d dtheta^- = w+^T B - dtheta^T Mpre (runtime).
+    d(Delta E_hs)/d dtheta^- = w+^T B - dtheta^T Mpre (runtime); energy sensitivities only.
     """
     th1 = th[0]
     th2 = th[1]

@@ -1,7 +1,7 @@
 """Exact derivatives of the convex-foot model (models/_convex_jac.py) against central differences.
 
-Every Jacobian of ``MODEL.variational`` (flow_jac, jump_jac, section_jac) is
-compared with central differences of the model's plain functions (rhs, guard,
+Every Jacobian of ``MODEL.wide_variational`` (flow_jac_wide, jump_jac_wide,
+section_jac_wide) is compared with central differences of the model's plain functions (rhs, guard,
 reset, to_full, to_section, run as Python with numpy arrays) in the state, the
 engine vector p (the model's parameters, then the impact parameters) and the
 controller vector c, at random states of every mode and every event kind, for
@@ -9,7 +9,9 @@ several foot shapes and the passive, UVPDW and constant-torque controllers.
 A derivative passes when it agrees to 1e-7 (relative; entries near zero
 against 1e-2 of the row's scale) with the differences at one of the steps
 1e-5, 1e-6 (relative to the variable's magnitude); a wrong derivative fails at
-both (test_checker_rejects).
+both (test_checker_rejects).  The state-only variants (``MODEL.variational``,
+what Newton uses) are compared in the state columns with the same differences
+and with the wide ones (to round-off); what they do not compute is NaN.
 """
 
 from __future__ import annotations
@@ -28,7 +30,8 @@ from semifoot_gen.models.registry import model_named
 
 MODEL = model_named("convex")
 RHS, GUARD, _, RESET, TO_FULL, TO_SECTION, _ = MODEL.flow
-FLOW_JAC, JUMP_JAC, SECTION_JAC = MODEL.variational
+FLOW_JAC, JUMP_JAC, SECTION_JAC = MODEL.wide_variational
+FLOW_JAC_S, JUMP_JAC_S, SECTION_JAC_S = MODEL.variational
 N = MODEL.n_state
 STEPS = (1e-5, 1e-6)
 RTOL = 1e-7
@@ -78,6 +81,12 @@ def assert_jac(J, fds, what):
     err = np.min([np.abs(J - fd) / denom for fd in fds], axis=0)
     i, j = np.unravel_index(np.argmax(err), err.shape)
     assert err.max() < RTOL, f"{what}: entry ({i}, {j}) = {J[i, j]!r}, differences {[fd[i, j] for fd in fds]}, rel. error {err.max():.2e}"
+
+
+def assert_state_only(Js, J, fds, n, what):
+    """The state-only variant's Js: the first n columns of J to round-off, and of the differences fds."""
+    np.testing.assert_allclose(Js, J[:, :n], rtol=1e-12, atol=1e-12 * max(1.0, np.abs(J).max()), err_msg=what)
+    assert_jac(Js, [fd[:, :n] for fd in fds], what + " (state-only)")
 
 
 def split(v, n_p):
@@ -193,18 +202,24 @@ def test_flow_jac(shape, mode, ctrl):
         assert FLOW_JAC(mode, 0.0, y, p, c, F) == 0
         assert np.array_equal(F[:N], f(v0))
         J = F[N:].reshape(N, v0.size)
-        assert_jac(J, central(f, v0, skip_c(N, p.size)), f"flow_jac {shape} mode {mode} {ctrl} y={y}")
+        fds = central(f, v0, skip_c(N, p.size))
+        assert_jac(J, fds, f"flow_jac {shape} mode {mode} {ctrl} y={y}")
         assert np.all(J[:, N + p.size + L.C_KIND] == 0.0)
         Fn = np.empty(N * (N + 1))
         assert FLOW_JAC(mode, 0.0, y, p, c, Fn) == 0
         assert np.array_equal(Fn[:N], F[:N]) and np.array_equal(Fn[N:].reshape(N, N), J[:, :N])
+        Fs, Fsw = np.empty(N * (N + 1)), np.empty(N * (v0.size + 1))
+        assert FLOW_JAC_S(mode, 0.0, y, p, c, Fs) == 0 and FLOW_JAC_S(mode, 0.0, y, p, c, Fsw) == 0
+        assert np.array_equal(Fs[:N], F[:N]) and np.all(np.isnan(Fsw[N:]))  # given parameter columns: all NaN
+        assert_state_only(Fs[N:].reshape(N, N), J, fds, N, f"flow_jac {shape} mode {mode} {ctrl} y={y}")
 
 
 def test_flow_jac_singular():
     """The UVPDW singularity is the rhs abort code."""
     par = SHAPES["paper"]
     y = np.array([0.1, -0.1, 0.5, 0.5])
-    assert FLOW_JAC(CV.ROLLING, 0.0, y, engine_vector(par), CONTROLLERS["uvpdw"], np.empty(20)) == L.ABORT_SINGULAR
+    for fjac in (FLOW_JAC, FLOW_JAC_S):
+        assert fjac(CV.ROLLING, 0.0, y, engine_vector(par), CONTROLLERS["uvpdw"], np.empty(20)) == L.ABORT_SINGULAR
 
 
 # ---------------------------------------------------------------- events
@@ -232,10 +247,17 @@ def check_jump(mode, y, p, c, what):
     y_new, aux = np.empty(N), np.zeros(MODEL.n_aux)
     expect = (RESET(mode, 0.0, y, p, c, y_new, aux), aux[5])
     skip = skip_c(N, p.size)
-    assert_jac(D, central(reset_fun(mode, p.size, expect), v0, skip), f"jump_jac D {what} y={y}")
+    fds = central(reset_fun(mode, p.size, expect), v0, skip)
+    assert_jac(D, fds, f"jump_jac D {what} y={y}")
     Gn, Dn = np.empty(N), np.empty((N + 1) * N)
     assert JUMP_JAC(mode, 0.0, y, p, c, Gn, Dn) == 0
     assert np.array_equal(Dn.reshape(N + 1, N), D[:, :N]) and np.array_equal(Gn, G[:N])
+    Gs, Ds = np.empty(N), np.empty((N + 1) * N)
+    assert JUMP_JAC_S(mode, 0.0, y, p, c, Gs, Ds) == 0
+    Ds = Ds.reshape(N + 1, N)
+    assert np.all(np.isnan(Ds[N]))  # the energy change's row: not computed by the state-only variant
+    assert_state_only(Ds[:N], D[:N], [fd[:N] for fd in fds], N, f"jump_jac D {what} y={y}")
+    np.testing.assert_allclose(Gs, G[:N], rtol=1e-12, atol=1e-12 * max(1.0, np.abs(G).max()))
     return G, v0
 
 
@@ -315,8 +337,15 @@ def test_section_jac(shape, alpha):
         assert TO_SECTION(v[:N], v[N:], out) == 0
         return out
 
-    assert_jac(F, central(full, np.concatenate([x, p])), f"section_jac F {shape} alpha={alpha}")
-    assert_jac(S, central(section, np.concatenate([y, p])), f"section_jac S {shape}")
+    fdf, fds = central(full, np.concatenate([x, p])), central(section, np.concatenate([y, p]))
+    assert_jac(F, fdf, f"section_jac F {shape} alpha={alpha}")
+    assert_jac(S, fds, f"section_jac S {shape}")
+    Fs, Ss = np.empty(N * (d + p.size)), np.empty(d * (N + p.size))  # the engine passes the wide size either way
+    assert SECTION_JAC_S(x, y, p, Fs, Ss) == 0
+    Fs, Ss = Fs.reshape(N, d + p.size), Ss.reshape(d, N + p.size)
+    assert np.all(np.isnan(Fs[:, d:])) and np.all(np.isnan(Ss[:, N:]))
+    assert_state_only(Fs[:, :d], F, fdf, d, f"section_jac F {shape} alpha={alpha}")
+    assert_state_only(Ss[:, :N], S, fds, N, f"section_jac S {shape}")
 
 
 def test_section_jac_degenerate():
@@ -326,8 +355,9 @@ def test_section_jac_degenerate():
     x = np.array([par.gamma + np.arctan2(par.e, par.l - par.rho0), 1.0, 0.5])
     y = MODEL.full_state(x, p)
     F, S = np.empty(N * (3 + p.size)), np.empty(3 * (N + p.size))
-    assert SECTION_JAC(x, y, p, F, S) == 1
-    assert nb.njit(cache=True)(MODEL.variational[2])(x, y, p, F, S) == 1
+    for sjac in (SECTION_JAC, SECTION_JAC_S):
+        assert sjac(x, y, p, F, S) == 1
+    assert nb.njit(cache=True)(MODEL.wide_variational[2])(x, y, p, F, S) == 1
 
 
 # ---------------------------------------------------------------- the checker can fail; the cfuncs compile
@@ -356,29 +386,32 @@ def test_checker_rejects():
 
 
 def test_jac_funcs_compile():
-    """The three cfuncs compile with the signatures of hybrid/layout.py."""
-    assert len(MODEL.jac_funcs) == 3
+    """The three cfuncs of each variant compile with the signatures of hybrid/layout.py."""
+    assert len(MODEL.jac_funcs) == 3 and len(MODEL.wide_jac_funcs) == 3
 
 
-def test_compiled_equals_plain():
+@pytest.mark.parametrize("wide", [False, True], ids=["state_only", "wide"])
+def test_compiled_equals_plain(wide):
     """The functions compiled by numba (as the cfuncs are) give the plain functions' numbers."""
-    fj, jj, sj = (nb.njit(cache=True)(f) for f in MODEL.variational)
+    plain = MODEL.wide_variational if wide else MODEL.variational
+    flow_jac, jump_jac, section_jac = plain
+    fj, jj, sj = (nb.njit(cache=True)(f) for f in plain)
     par = SHAPES["finite_curved"]
     p, c = engine_vector(par), CONTROLLERS["uvpdw"]
     for mode in (CV.ROLLING, CV.TOE, CV.HEEL):
         y = random_state(par, mode, np.random.default_rng(mode))
         for w in (N, N + p.size + c.size):
             a, b = np.empty(N * (w + 1)), np.empty(N * (w + 1))
-            assert fj(mode, 0.0, y, p, c, a) == FLOW_JAC(mode, 0.0, y, p, c, b) == 0
-            assert np.allclose(a, b, rtol=1e-13, atol=1e-13)
+            assert fj(mode, 0.0, y, p, c, a) == flow_jac(mode, 0.0, y, p, c, b) == 0
+            assert np.allclose(a, b, rtol=1e-13, atol=1e-13, equal_nan=True)
         for kind in ("strike", "switch"):
             y = states(par, mode, kind, 1, 2, armed_c(mode, "uvpdw"))[0]
             w = N + p.size + c.size
             out = [(np.empty(w), np.empty((N + 1) * w)) for _ in range(2)]
-            assert jj(mode, 0.0, y, p, armed_c(mode, "uvpdw"), *out[0]) == JUMP_JAC(mode, 0.0, y, p, armed_c(mode, "uvpdw"), *out[1]) == 0
-            assert all(np.allclose(u, v, rtol=1e-13, atol=1e-13) for u, v in zip(*out))
+            assert jj(mode, 0.0, y, p, armed_c(mode, "uvpdw"), *out[0]) == jump_jac(mode, 0.0, y, p, armed_c(mode, "uvpdw"), *out[1]) == 0
+            assert all(np.allclose(u, v, rtol=1e-13, atol=1e-13, equal_nan=True) for u, v in zip(*out))
     x = np.array([MODEL.capability("strike_configuration")(par, 0.22)[1], 1.1, 0.4])
     y = MODEL.full_state(x, p)
     out = [(np.empty(N * (3 + p.size)), np.empty(3 * (N + p.size))) for _ in range(2)]
-    assert sj(x, y, p, *out[0]) == SECTION_JAC(x, y, p, *out[1]) == 0
-    assert all(np.allclose(u, v, rtol=1e-13, atol=1e-13) for u, v in zip(*out))
+    assert sj(x, y, p, *out[0]) == section_jac(x, y, p, *out[1]) == 0
+    assert all(np.allclose(u, v, rtol=1e-13, atol=1e-13, equal_nan=True) for u, v in zip(*out))

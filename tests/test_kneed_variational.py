@@ -7,7 +7,10 @@ must agree to 1e-8 of each row's size, and a plain central difference at
 h = 1e-6 to 1e-7.  Random parameter points (the impact half of p from a
 different parameter set, so the two halves cannot be confused), random states
 of both modes and the three controllers.  Of the controller vector only
-C_GAIN is differentiable; every other column must be exactly 0.
+C_GAIN is differentiable; every other column must be exactly 0.  The wide
+functions (``wide_variational``) are checked in every column, the state-only
+ones (``variational``, what Newton uses) in the state columns, which equal the
+wide ones' to round-off; what they do not compute is NaN.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ from semifoot_gen.models import kneed as KM
 
 MODEL = KM.MODEL
 RHS, GUARD, RESET, TO_FULL, TO_SECTION = (MODEL.flow[i] for i in (0, 1, 3, 4, 5))
-FLOW_JAC, JUMP_JAC, SECTION_JAC = MODEL.variational
+FLOW_JAC, JUMP_JAC, SECTION_JAC = MODEL.wide_variational
+FLOW_JAC_S, JUMP_JAC_S, SECTION_JAC_S = MODEL.variational
 N, NP = MODEL.n_state, K.N_PARAMS
 FREE, LOCKED = KM.FREE, KM.LOCKED
 TH1, TH2, TH3, W1, W2, W3 = KM.TH1, KM.TH2, KM.TH3, KM.W1, KM.W2, KM.W3
@@ -57,6 +61,12 @@ def assert_derivative(exact, f, v, zero=()):
     fine = _diff(f, v, cols, 1e-6)
     assert np.max(np.abs(fine - e) / scale) < 1e-7
     assert np.all(exact[:, list(zero)] == 0.0)
+
+
+def assert_state_only(exact_s, exact, f, v, n):
+    """The state-only variant's matrix (state columns): equal to exact[:, :n] to round-off, and d f/d v[:n]."""
+    np.testing.assert_allclose(exact_s, exact[:, :n], rtol=1e-12, atol=1e-12 * max(1.0, np.abs(exact).max()))
+    assert_derivative(exact_s, lambda u: f(np.concatenate([u, v[n:]])), v[:n])
 
 
 def test_the_reference_catches_a_small_error():
@@ -156,14 +166,15 @@ def test_flow_jacobian(ctrl, mode, seed):
     w = N + p.size + c.size
     for straight in (False, True):  # any state, and the locked phase's own states (th3 = th2, dth3 = dth2)
         y = flow_state(rng, p, mode, straight)
-        FJ, FJs, f0 = np.empty(N + N * w), np.empty(N + N * N), np.empty(N)
+        FJ, FJw, FJs, f0 = np.empty(N + N * w), np.empty(N + N * N), np.empty(N + N * N), np.empty(N)
         assert FLOW_JAC(mode, 0.0, y, p, c, FJ) == 0
-        assert FLOW_JAC(mode, 0.0, y, p, c, FJs) == 0
+        assert FLOW_JAC(mode, 0.0, y, p, c, FJw) == 0
+        assert FLOW_JAC_S(mode, 0.0, y, p, c, FJs) == 0
         assert RHS(mode, 0.0, y, p, c, f0) == 0
         J = FJ[N:].reshape(N, w)
-        np.testing.assert_array_equal(FJs[N:].reshape(N, N), J[:, :N])
-        np.testing.assert_array_equal(FJ[:N], f0)  # F = [rhs, J]
-        np.testing.assert_array_equal(FJs[:N], f0)
+        np.testing.assert_array_equal(FJw[N:].reshape(N, N), J[:, :N])
+        for out in (FJ, FJw, FJs):  # F = [rhs, J]
+            np.testing.assert_array_equal(out[:N], f0)
 
         def f(v):
             dy = np.empty(N)
@@ -171,6 +182,7 @@ def test_flow_jacobian(ctrl, mode, seed):
             return dy
 
         assert_derivative(J, f, np.concatenate([y, p, c]), zero=_zero_c(p, c))
+        assert_state_only(FJs[N:].reshape(N, N), J, f, np.concatenate([y, p, c]), N)
         assert np.all(J[:, N + NP : N + p.size] == 0.0)  # the impact parameters do not enter the flow
         gain = J[:, N + p.size + L.C_GAIN]
         assert (np.abs(gain).max() > 1e-3) == (ctrl != "passive")
@@ -182,25 +194,30 @@ def test_flow_jacobian_reports_the_singular_controller():
     p, c, rng = engine("uvpdw", 3)
     y = flow_state(rng, p, FREE, False)
     y[W2] = y[W1] + 0.5 * c[L.C_SINGULAR]
-    F = np.empty(N + N * N)
-    assert FLOW_JAC(FREE, 0.0, y, p, c, F) == L.ABORT_SINGULAR
+    for fjac in (FLOW_JAC, FLOW_JAC_S):
+        assert fjac(FREE, 0.0, y, p, c, np.empty(N + N * N)) == L.ABORT_SINGULAR
 
 
 # ------------------------------------------------------------------ events
 def _jump(mode, y, p, c):
+    """(G, D) of the wide jump_jac and (Gs, Ds) of the state-only one (w = N; its energy row is NaN)."""
     w = N + p.size + c.size
     G, D = np.empty(w), np.empty((N + 1) * w)
     assert JUMP_JAC(mode, 0.0, y, p, c, G, D) == 0
-    Gs, Ds = np.empty(N), np.empty((N + 1) * N)
-    assert JUMP_JAC(mode, 0.0, y, p, c, Gs, Ds) == 0
+    Gw, Dw = np.empty(N), np.empty((N + 1) * N)
+    assert JUMP_JAC(mode, 0.0, y, p, c, Gw, Dw) == 0
     D = D.reshape(N + 1, w)
-    np.testing.assert_array_equal(Gs, G[:N])
-    np.testing.assert_array_equal(Ds.reshape(N + 1, N), D[:, :N])
-    return G, D
+    np.testing.assert_array_equal(Gw, G[:N])
+    np.testing.assert_array_equal(Dw.reshape(N + 1, N), D[:, :N])
+    Gs, Ds = np.empty(N), np.empty((N + 1) * N)
+    assert JUMP_JAC_S(mode, 0.0, y, p, c, Gs, Ds) == 0
+    Ds = Ds.reshape(N + 1, N)
+    assert np.all(np.isnan(Ds[N]))
+    return G, D, Gs, Ds
 
 
 def _check_jump(mode, y, p, c, instant=False):
-    G, D = _jump(mode, y, p, c)
+    G, D, Gs, Ds = _jump(mode, y, p, c)
     v = np.concatenate([y, p, c])
 
     def reset(u):
@@ -212,10 +229,12 @@ def _check_jump(mode, y, p, c, instant=False):
         return np.array([GUARD(mode, 0.0, u[:N], u[N : N + p.size], u[N + p.size :])])
 
     assert_derivative(D, reset, v, zero=_zero_c(p, c))
+    assert_state_only(Ds[:N], D[:N], lambda u: reset(u)[:N], v, N)
     if instant:
-        assert np.all(G == 0.0)  # a zero-length phase: the event time does not move with the state
+        assert np.all(G == 0.0) and np.all(Gs == 0.0)  # a zero-length phase: the event time does not move with the state
     else:
         assert_derivative(G[None, :], guard, v, zero=_zero_c(p, c))
+        assert_state_only(Gs[None, :], G[None, :], guard, v, N)
     return G, D
 
 
@@ -262,7 +281,9 @@ def test_heel_strike_jacobian(ctrl, seed):
 def test_entry_jacobian(ctrl):
     p, c, rng = engine(ctrl, 4)
     y = jump_state(rng, p, c, FREE, "event")
-    G, D = _jump(L.ENTRY, y, p, c)
+    G, D, Gs, Ds = _jump(L.ENTRY, y, p, c)
+    assert np.all(Gs == 0.0)
+    np.testing.assert_array_equal(Ds[:N], np.eye(N))
     assert np.all(G == 0.0)
     np.testing.assert_array_equal(D[:N, :N], np.eye(N))
     assert np.all(D[N] == 0.0) and np.all(D[:, N:] == 0.0)
@@ -298,10 +319,17 @@ def test_section_jacobian(seed):
 
     assert_derivative(F, full, np.concatenate([x, p]))
     assert_derivative(S, section, np.concatenate([y, p]))
-    Fs, Ss = np.empty(N * d), np.empty(d * N)
-    assert SECTION_JAC(x, y, p, Fs, Ss) == 0
-    np.testing.assert_array_equal(Fs.reshape(N, d), F[:, :d])
-    np.testing.assert_array_equal(Ss.reshape(d, N), S[:, :N])
+    Fw, Sw = np.empty(N * d), np.empty(d * N)
+    assert SECTION_JAC(x, y, p, Fw, Sw) == 0
+    np.testing.assert_array_equal(Fw.reshape(N, d), F[:, :d])
+    np.testing.assert_array_equal(Sw.reshape(d, N), S[:, :N])
+    Fs, Ss = np.empty(N * (d + p.size)), np.empty(d * (N + p.size))  # the engine passes the wide size either way
+    assert SECTION_JAC_S(x, y, p, Fs, Ss) == 0
+    Fs, Ss = Fs.reshape(N, d + p.size), Ss.reshape(d, N + p.size)
+    np.testing.assert_array_equal(Fs, F)  # one section_jac serves both variants: its parameter columns are constants
+    np.testing.assert_array_equal(Ss, S)
+    assert_state_only(Fs[:, :d], F, full, np.concatenate([x, p]), d)
+    assert_state_only(Ss[:, :N], S, section, np.concatenate([y, p]), N)
 
 
 # ------------------------------------------------------------------ compiled
@@ -320,25 +348,27 @@ def _call_section(f, x, y, p, F, S):
     return f(x, y, p, F, S)
 
 
-def test_compiled_cfuncs_equal_the_plain_functions():
-    """The cfuncs the engine calls (HybridModel.jac_funcs) compute what the plain functions do."""
+@pytest.mark.parametrize("wide", [False, True], ids=["state_only", "wide"])
+def test_compiled_cfuncs_equal_the_plain_functions(wide):
+    """The cfuncs the engine calls (HybridModel.jac_funcs, wide_jac_funcs) compute what the plain functions do."""
     p, c, rng = engine("uvpdw", 5)
-    fj, jj, sj = MODEL.jac_funcs
+    fj, jj, sj = MODEL.wide_jac_funcs if wide else MODEL.jac_funcs
+    flow_jac, jump_jac, section_jac = MODEL.wide_variational if wide else MODEL.variational
     w = N + p.size + c.size
     for mode in (FREE, LOCKED):
         y = flow_state(rng, p, mode, mode == LOCKED)
         J1, J2 = np.empty(N + N * w), np.empty(N + N * w)
-        assert _call_flow(fj, mode, y, p, c, J1) == FLOW_JAC(mode, 0.0, y, p, c, J2) == 0
+        assert _call_flow(fj, mode, y, p, c, J1) == flow_jac(mode, 0.0, y, p, c, J2) == 0
         np.testing.assert_allclose(J1, J2, rtol=1e-13, atol=1e-13)
     for mode, kind in ((L.ENTRY, "event"), (FREE, "event"), (FREE, "instant"), (LOCKED, "event")):
         y = jump_state(rng, p, c, FREE if mode == L.ENTRY else mode, kind)
         G1, D1, G2, D2 = np.empty(w), np.empty((N + 1) * w), np.empty(w), np.empty((N + 1) * w)
-        assert _call_jump(jj, mode, y, p, c, G1, D1) == JUMP_JAC(mode, 0.0, y, p, c, G2, D2) == 0
+        assert _call_jump(jj, mode, y, p, c, G1, D1) == jump_jac(mode, 0.0, y, p, c, G2, D2) == 0
         np.testing.assert_allclose(G1, G2, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(D1, D2, rtol=1e-13, atol=1e-13)
     d = MODEL.n_section
     x, y = np.array([-0.2, 1.0, 0.1]), flow_state(rng, p, LOCKED, True)
     F1, S1, F2, S2 = np.empty(N * (d + p.size)), np.empty(d * (N + p.size)), np.empty(N * (d + p.size)), np.empty(d * (N + p.size))
-    assert _call_section(sj, x, y, p, F1, S1) == SECTION_JAC(x, y, p, F2, S2) == 0
+    assert _call_section(sj, x, y, p, F1, S1) == section_jac(x, y, p, F2, S2) == 0
     np.testing.assert_array_equal(F1, F2)
     np.testing.assert_array_equal(S1, S2)

@@ -5,6 +5,10 @@ Independent route: the model's own rhs, guard, reset, to_full and to_section
 exact derivatives come from the derivation's kernels (derive/models/*.py)
 and the chain rule in the model files.  Columns of the controller vector
 other than C_GAIN are thresholds and switches: their derivative must be 0.
+Both variants are checked: the wide functions (``wide_variational``) in every
+column, the state-only ones (``variational``) in the state columns, which
+equal the wide ones' to round-off; what the state-only ones do not compute
+(parameter columns, the energy change's row) is NaN.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from semifoot_gen.hybrid import layout as L
 from semifoot_gen.models.registry import models
 
 VARIATIONAL = [m for m in models() if m.variational]
+assert all(m.wide_variational for m in VARIATIONAL)
 
 
 def _with(P, **values):
@@ -86,6 +91,14 @@ def _put(v, keep, u):
     return w
 
 
+def _state_only(exact_s, exact, f, v, n, rows=None):
+    """The state-only variant's matrix (w = n): d f/d v[:n] by differences and exact[:, :n] to round-off."""
+    rows = slice(None) if rows is None else rows
+    wide = exact[rows, :n]
+    np.testing.assert_allclose(exact_s[rows], wide, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(wide).max()))
+    _assert_close(exact_s[rows], lambda u: f(np.concatenate([u, v[n:]]))[rows], v[:n])
+
+
 def _skip_c(eng):
     """Columns of z = [y or x, p, c] that are not differentiable parameters (controller switches, thresholds)."""
     return [i for i in range(eng.c.size) if i != L.C_GAIN]
@@ -97,21 +110,24 @@ def test_flow_jacobian(model, ctrl):
     rng = np.random.default_rng(1)
     P, C = CONTROLLERS[ctrl](model.params_class())
     eng = prepare(P, C)
-    rhs, fjac = model.flow[0], model.variational[0]
+    rhs, fjac, fjac_s = model.flow[0], model.wide_variational[0], model.variational[0]
     n, npz = model.n_state, eng.p.size
     for mode in range(len(model.modes)):
         y = _state(model, eng, rng)
         w = n + npz + eng.c.size
-        FJ = np.empty(n + n * w)
+        FJ, FJn = np.empty(n + n * w), np.empty(n + n * w)
         assert fjac(mode, 0.0, y, eng.p, eng.c, FJ) == 0
-        J = FJ[n:].reshape(n, w)
-        FJs = np.empty(n + n * n)
-        fjac(mode, 0.0, y, eng.p, eng.c, FJs)
-        np.testing.assert_array_equal(FJs[n:].reshape(n, n), J[:, :n])
+        assert fjac_s(mode, 0.0, y, eng.p, eng.c, FJn) == 0
+        J, Jn = FJ[n:].reshape(n, w), FJn[n:].reshape(n, w)
+        FJs, FJw = np.empty(n + n * n), np.empty(n + n * n)
+        assert fjac_s(mode, 0.0, y, eng.p, eng.c, FJs) == 0
+        assert fjac(mode, 0.0, y, eng.p, eng.c, FJw) == 0
+        np.testing.assert_array_equal(FJw[n:].reshape(n, n), J[:, :n])
+        assert np.all(np.isnan(Jn))  # the state-only variant given parameter columns: visibly not computed
         f0 = np.empty(n)
         rhs(mode, 0.0, y, eng.p, eng.c, f0)
-        np.testing.assert_array_equal(FJ[:n], f0)
-        np.testing.assert_array_equal(FJs[:n], f0)
+        for out in (FJ, FJn, FJs, FJw):
+            np.testing.assert_array_equal(out[:n], f0)
 
         def f(v):
             dy = np.empty(n)
@@ -120,6 +136,7 @@ def test_flow_jacobian(model, ctrl):
 
         v = np.concatenate([y, eng.p, eng.c])
         _assert_close(J, f, v, skip=[n + npz + i for i in _skip_c(eng)])
+        _state_only(FJs[n:].reshape(n, n), J, f, v, n)
 
 
 @pytest.mark.parametrize("model", VARIATIONAL, ids=lambda m: m.name)
@@ -128,7 +145,7 @@ def test_jump_jacobian(model, ctrl):
     rng = np.random.default_rng(2)
     P, C = CONTROLLERS[ctrl](model.params_class())
     eng = prepare(P, C)
-    guard, reset, jjac = model.flow[1], model.flow[3], model.variational[1]
+    guard, reset, jjac, jjac_s = model.flow[1], model.flow[3], model.wide_variational[1], model.variational[1]
     n, npz, nc = model.n_state, eng.p.size, eng.c.size
     w = n + npz + nc
     for mode in range(len(model.modes)):
@@ -136,6 +153,13 @@ def test_jump_jacobian(model, ctrl):
         G, D = np.empty(w), np.empty((n + 1) * w)
         assert jjac(mode, 0.0, y, eng.p, eng.c, G, D) == 0
         D = D.reshape(n + 1, w)
+        Gs, Ds = np.empty(n), np.empty((n + 1) * n)
+        assert jjac_s(mode, 0.0, y, eng.p, eng.c, Gs, Ds) == 0
+        Ds = Ds.reshape(n + 1, n)
+        assert np.all(np.isnan(Ds[n]))  # the energy change's row: not computed by the state-only variant
+        Gn, Dn = np.empty(w), np.empty((n + 1) * w)
+        assert jjac_s(mode, 0.0, y, eng.p, eng.c, Gn, Dn) == 0
+        assert np.all(np.isnan(Dn))  # given parameter columns: visibly not computed
         skip = [n + npz + i for i in _skip_c(eng)]
         v = np.concatenate([y, eng.p, eng.c])
 
@@ -148,8 +172,12 @@ def test_jump_jacobian(model, ctrl):
             return np.array([guard(mode, 0.0, u[:n], u[n : n + npz], u[n + npz :])])
 
         _assert_close(D, fr, v, skip)
+        _state_only(Ds, D, fr, v, n, rows=slice(0, n))
         if np.any(G != 0.0):
             _assert_close(G[None, :], fg, v, skip)
+            _state_only(Gs[None, :], G[None, :], fg, v, n)
+        else:
+            assert np.all(Gs == 0.0)
 
 
 @pytest.mark.parametrize("model", VARIATIONAL, ids=lambda m: m.name)
@@ -157,12 +185,18 @@ def test_section_jacobian(model):
     rng = np.random.default_rng(3)
     P, C = CONTROLLERS["passive"](model.params_class())
     eng = prepare(P, C)
-    to_full, to_section, sjac = model.flow[4], model.flow[5], model.variational[2]
+    to_full, to_section, sjac, sjac_s = model.flow[4], model.flow[5], model.wide_variational[2], model.variational[2]
     n, d, npz = model.n_state, model.n_section, eng.p.size
     x = np.asarray(model.guesses(eng.params, eng.controller)[0], float) + rng.normal(scale=0.01, size=d)
     y = model.full_state(x, eng.p)
     F, S = np.empty(n * (d + npz)), np.empty(d * (n + npz))
     assert sjac(x, y, eng.p, F, S) == 0
+    Fs, Ss = np.empty(n * (d + npz)), np.empty(d * (n + npz))  # the engine passes the wide size either way
+    assert sjac_s(x, y, eng.p, Fs, Ss) == 0
+    Fs, Ss = Fs.reshape(n, d + npz), Ss.reshape(d, n + npz)
+    # parameter columns: NaN where the state-only variant does not compute them, else the wide ones
+    assert np.all(np.isnan(Fs[:, d:]) | (Fs[:, d:] == F.reshape(n, d + npz)[:, d:]))
+    assert np.all(np.isnan(Ss[:, n:]) | (Ss[:, n:] == S.reshape(d, n + npz)[:, n:]))
 
     def ff(u):
         out = np.empty(n)
@@ -174,5 +208,9 @@ def test_section_jacobian(model):
         assert to_section(u[:n], u[n:], out) == 0
         return out
 
-    _assert_close(F.reshape(n, d + npz), ff, np.concatenate([x, eng.p]))
-    _assert_close(S.reshape(d, n + npz), fs, np.concatenate([y, eng.p]))
+    F, S = F.reshape(n, d + npz), S.reshape(d, n + npz)
+    vf, vs = np.concatenate([x, eng.p]), np.concatenate([y, eng.p])
+    _assert_close(F, ff, vf)
+    _assert_close(S, fs, vs)
+    _state_only(Fs[:, :d], F, ff, vf, d)
+    _state_only(Ss[:, :n], S, fs, vs, n)

@@ -239,6 +239,8 @@ def heel_strike_partials():
     and dw+/d dtheta^- = A^-1 B.  The energy change Delta E = 1/2 w+^T A w+ - 1/2 dtheta^T Mpre dtheta
     has the total derivative (A dw+ = -dr substituted) of
     Phi = -1/2 w+^T A w+ + w+^T B dtheta - 1/2 dtheta^T Mpre dtheta at fixed w+, dtheta.
+    Columns [theta, p]; kernels() emits the theta and the p columns of r as two kernels, so the
+    Newton solver's exact Jacobian (state columns only) compiles no parameter kernel.
     """
     Mpre, A, B = general_impact_blocks()
     cols = [th1, th2] + PARAMS
@@ -301,6 +303,8 @@ def kernels():
     hs_blocks = list(general_impact_blocks())
     eom = eom_jacobian(L)
     hs_r, hs_e = heel_strike_partials()
+    guard = 2 * gamma - th1 - th2
+    wp = Arg("wp", [w1p, w2p], "rad/s: post-impact extended rates, leg 1, leg 2")
 
     return [
         Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (1) [kg m^2].", [th, p], L["M"]),
@@ -343,9 +347,15 @@ def kernels():
         ),
         Kernel(
             "heel_strike_guard_gradient",
-            "d(2 gamma - theta1 - theta2)/d[theta (2), p (8)].",
+            "d(2 gamma - theta1 - theta2)/d theta (2).",
             [th, p],
-            sp.Matrix([2 * gamma - th1 - th2]).jacobian([th1, th2] + PARAMS).T,
+            sp.Matrix([guard]).jacobian([th1, th2]).T,
+        ),
+        Kernel(
+            "heel_strike_guard_parameter_gradient",
+            "d(2 gamma - theta1 - theta2)/d p (8), in the order of p.",
+            [th, p],
+            sp.Matrix([guard]).jacobian(PARAMS).T,
         ),
         Kernel(
             "points",
@@ -378,17 +388,24 @@ def kernels():
         ),
         Kernel(
             "heel_strike_residual_jacobian",
-            "d(A w+ - B dtheta^-)/d[theta (2), p (8)] at fixed w+ = [w1p, w2p] and dtheta^- (2 x 10).",
-            [th, dth, Arg("wp", [w1p, w2p], "rad/s: post-impact extended rates, leg 1, leg 2"), p],
-            hs_r,
-            notes=["dw+/d[theta, p] = -A^-1 (this); dw+/d dtheta^- = A^-1 B (derive/models/compass.py)."],
+            "d(A w+ - B dtheta^-)/d theta (2) at fixed w+ = [w1p, w2p] and dtheta^- (2 x 2).",
+            [th, dth, wp, p],
+            hs_r[:, :2],
+            notes=["dw+/d theta = -A^-1 (this); dw+/d dtheta^- = A^-1 B (derive/models/compass.py)."],
+        ),
+        Kernel(
+            "heel_strike_residual_parameter_jacobian",
+            "d(A w+ - B dtheta^-)/d p (8) at fixed w+ = [w1p, w2p] and dtheta^- (2 x 8).",
+            [th, dth, wp, p],
+            hs_r[:, 2:],
+            notes=["dw+/d p = -A^-1 (this): the parameter columns, for sensitivities only."],
         ),
         Kernel(
             "heel_strike_energy_gradient",
             "d(Delta E_hs)/d[theta (2), p (8)] [J per unit] at the solution w+ of A w+ = B dtheta^- (total derivative).",
-            [th, dth, Arg("wp", [w1p, w2p], "rad/s: post-impact extended rates, leg 1, leg 2"), p],
+            [th, dth, wp, p],
             hs_e,
-            notes=["d(Delta E_hs)/d dtheta^- = w+^T B - dtheta^T Mpre (runtime)."],
+            notes=["d(Delta E_hs)/d dtheta^- = w+^T B - dtheta^T Mpre (runtime); energy sensitivities only."],
         ),
         Kernel(
             "impact_blocks",

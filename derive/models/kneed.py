@@ -149,20 +149,20 @@ def eom_jacobian(L):
 
 
 def knee_strike_partials(M):
-    """Partials of the knee-strike residual and energy change at fixed (dtheta+, dtheta^-), 3 x (3 + len(p)).
+    """Partials of the knee-strike residual (2 x (3 + len(p))) and energy change (3 + len(p)) at fixed (dtheta+, dtheta^-).
 
     r = S_k^T M(theta) (dtheta+ - dtheta^-) = 0 with dtheta+ = S_k w+ defines w+
     (knee_strike_blocks), so dw+/d[theta, p] = -A^-1 dr/d[theta, p] and
     dw+/d dtheta^- = A^-1 S_k^T M.  The energy change
     Delta E = 1/2 dtheta+^T M dtheta+ - 1/2 dtheta^-T M dtheta^- has the total
     derivative (A dw+ = -dr substituted) of Phi = -1/2 v^T M v, v = dtheta+ - dtheta^-,
-    at fixed rates; d Delta E/d dtheta^- = v^T M (runtime).  Rows: r (2), Phi.
+    at fixed rates; d Delta E/d dtheta^- = v^T M (runtime).  Columns [theta, p].
     """
     v = DTHP - DTH
     cols = [th1, th2, th3] + PARAMS
     r = KNEE_LOCK.T * M * v
     phi = -(v.T * M * v)[0] / 2
-    return r.jacobian(cols).col_join(sp.Matrix([phi]).jacobian(cols))
+    return r.jacobian(cols), sp.Matrix([phi]).jacobian(cols).T
 
 
 # ---------------------------------------------------------------- kernels
@@ -200,6 +200,7 @@ def kernels():
     eom = eom_jacobian(L)
     dXg = sp.Matrix([L["dXg"]])
     dthp = Arg("dthp", list(DTHP), "rad/s: post-impact rates S_k w+ (knee locked)")
+    ks_r, ks_e = knee_strike_partials(L["M"])
 
     return [
         Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (7) [kg m^2] (3 x 3).", [th, p], L["M"]),
@@ -268,13 +269,26 @@ def kernels():
         ),
         Kernel(
             "knee_strike_jacobian",
-            "Partials of the knee-strike at fixed rates, d/d[theta (3), p (13)] (3 x 16): rows S_k^T M (dthp - dth) (2), Phi.",
+            "d(S_k^T M (dthp - dth))/d theta (3) of the knee-strike residual at fixed rates (2 x 3).",
             [th, dth, dthp, p],
-            knee_strike_partials(L["M"]),
+            ks_r[:, :3],
             notes=[
-                "dw+/d[theta, p] = -A^-1 (rows 0-1), dw+/d dth = A^-1 S_k^T M, A = S_k^T M S_k;\n"
-                "d(Delta E_ks)/d[theta, p] = row 2 and d(Delta E_ks)/d dth = (dthp - dth)^T M\n"
+                "dw+/d theta = -A^-1 (this), dw+/d dth = A^-1 S_k^T M, A = S_k^T M S_k\n"
                 "(derive/models/kneed.py: knee_strike_partials)."
             ],
+        ),
+        Kernel(
+            "knee_strike_parameter_jacobian",
+            "d(S_k^T M (dthp - dth))/d p (13) of the knee-strike residual at fixed rates (2 x 13).",
+            [th, dth, dthp, p],
+            ks_r[:, 3:],
+            notes=["dw+/d p = -A^-1 (this): the parameter columns, for sensitivities only."],
+        ),
+        Kernel(
+            "knee_strike_energy_gradient",
+            "d Phi/d[theta (3), p (13)], Phi = -1/2 (dthp - dth)^T M (dthp - dth): d(Delta E_ks)/d[theta, p] (16).",
+            [th, dth, dthp, p],
+            ks_e,
+            notes=["d(Delta E_ks)/d dth = (dthp - dth)^T M (runtime); energy sensitivities only."],
         ),
     ]

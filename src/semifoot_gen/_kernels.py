@@ -17,7 +17,7 @@ from semifoot_gen import _cache
 from semifoot_gen import generated as _generated_pkg
 from semifoot_gen.errors import KernelManifestError
 
-KERNEL_API = 2  # equal to derive/__main__.py: KERNEL_API
+KERNEL_API = 3  # equal to derive/__main__.py: KERNEL_API
 FIX = "run `make derive` (then reinstall if the package is not an editable install)"
 
 

@@ -42,8 +42,13 @@ class Engine:
 
     @property
     def jac_funcs(self) -> tuple:
-        """The model's compiled exact-derivative functions, or the engine's stand-ins for a model without them."""
+        """The model's compiled state-only exact derivatives, or the engine's stand-ins for a model without them."""
         return self.model.jac_funcs if self.model.variational else V.NULLS
+
+    @property
+    def wide_jac_funcs(self) -> tuple:
+        """The model's compiled derivatives with the parameter columns (compiled on first use), or the stand-ins."""
+        return self.model.wide_jac_funcs if self.model.variational else V.NULLS
 
     def walk(self, y0, steps, record=False):
         """(status, steps walked, T, Y, MS, EV) of the compiled walk loop, without derivatives (hybrid/loop.py)."""

@@ -123,8 +123,9 @@ class Solver:
         if time.monotonic() > self.deadline or (self.stop is not None and self.stop.is_set()):
             raise PointTimeout()
 
-    def _args(self):
-        return (*self.model.funcs[:6], *self.eng.jac_funcs)
+    def _args(self, wide=False):
+        """The engine's cfuncs: the model's flow and its exact derivatives (``wide``: with the parameter columns)."""
+        return (*self.model.funcs[:6], *(self.eng.wide_jac_funcs if wide else self.eng.jac_funcs))
 
     def section(self, y) -> np.ndarray:
         return self.model.section_point(y, self.eng.p)
@@ -157,8 +158,8 @@ class Solver:
         e, mod = self.eng, self.model
         if m is None:
             m = mod.n_section if self.scheme == NW.EXACT else 0
-        return NW.step_map_var(*self._args(), np.ascontiguousarray(x, float), e.p, e.c, e.opts, mod.n_state,
-                               mod.n_aux, int(m))
+        return NW.step_map_var(*self._args(m > mod.n_section), np.ascontiguousarray(x, float), e.p, e.c, e.opts,
+                               mod.n_state, mod.n_aux, int(m))
 
     def jacobian(self, x, fd=None):
         """(status, DP(x)): exact (scheme "exact") or central differences with step fd."""

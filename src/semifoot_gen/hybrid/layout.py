@@ -25,9 +25,18 @@ hybrid state, p the model's engine vector, c the controller vector below,
 ``output(mode, t, y, p, c, out) -> int``
     per-sample outputs, ``out[OUT_*]``.
 
-A model with exact derivatives adds three more (``HybridModel.variational``),
-all row-major flattened matrices; z = [p, c] (engine vector, then controller
-vector) are the parameters derivatives are taken in, nz = len(p) + len(c):
+A model with exact derivatives adds three more, all row-major flattened
+matrices; z = [p, c] (engine vector, then controller vector) are the
+parameters derivatives are taken in, nz = len(p) + len(c).  It gives them in
+two variants with the same signatures, so the compiled engine takes either:
+the state-only ones (``HybridModel.variational``, w = n: what the Newton
+solver's exact Jacobian needs; they compile no parameter-derivative kernel)
+and the wide ones (``HybridModel.wide_variational``, any w, also
+w = n + nz; compiled only when parameter columns are first asked for, by
+sensitivities and arclength).  A state-only flow_jac or jump_jac fills what
+it does not compute with NaN, so that a use of it shows: jump_jac's energy
+row (the d aux0 rows of the walk's DEV, which only energy sensitivities
+read), and all of J or D when given parameter columns.
 
 ``flow_jac(mode, t, y, p, c, F) -> int``
     F = [f (n), J (n rows of width w = len(F) // n - 1)]: f = rhs(y) (so the
@@ -42,7 +51,9 @@ vector) are the parameters derivatives are taken in, nz = len(p) + len(c):
     reset (G is not used).  0, or a negative code.
 ``section_jac(x, y, p, F, S) -> int``
     F (n rows of width d + len(p)) = d to_full(x) / d[x, p] and S (d rows
-    of width n + len(p)) = d to_section(y) / d[y, p]; 0 on success.
+    of width n + len(p)) = d to_section(y) / d[y, p]; 0 on success.  The
+    engine passes this width to both variants; a state-only section_jac may
+    leave the parameter columns NaN (where they need parameter kernels).
 
 The engine crosses each event with the saltation matrix built from these
 (hybrid/variational.py).

@@ -138,3 +138,11 @@ def put(dst, start, v):
 def fill(dst, value):
     for j in range(dst.shape[0]):
         dst[j] = value
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def fill_block(A, w, r0, r1, c0, value):
+    """A[i * w + j] = value for rows r0 <= i < r1 and columns c0 <= j < w of a row-major matrix of width w."""
+    for i in range(r0, r1):
+        for j in range(c0, w):
+            A[i * w + j] = value

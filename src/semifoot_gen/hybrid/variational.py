@@ -19,14 +19,20 @@ saltation matrix is not needed; it would be annihilated at the next event
 (the flow carries f+ to the next event's f-, which its projection removes).  A guard
 gradient of zero marks an event whose time does not move with the state
 (dtau = 0).
+
+state_only_flow, state_only_jump and state_only_section fill with NaN what a
+model's state-only derivative functions do not compute (hybrid/layout.py).
 """
 
 from __future__ import annotations
+
+import math
 
 import numba as nb
 import numpy as np
 
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
 
 GRAZING = -1000  # the event's guard is crossed tangentially (g_y . f- = 0): no derivative
 
@@ -41,6 +47,28 @@ def _null_jump_jac(mode, t, y, p, c, G, D):
 
 def _null_section_jac(x, y, p, F, S):
     return -1
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def state_only_flow(F, n):
+    """A state-only flow_jac given parameter columns (F wider than n (n + 1)) makes all of J NaN: none computed."""
+    for k in range(n if F.shape[0] > n * (n + 1) else F.shape[0], F.shape[0]):
+        F[k] = math.nan
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def state_only_jump(G, D, n):
+    """What a state-only jump_jac does not compute, made NaN: D's energy row; all of D if given parameter columns."""
+    w = G.shape[0]
+    for k in range(n * w if w == n else 0, D.shape[0]):
+        D[k] = math.nan
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def state_only_section(F, S, n, d):
+    """The parameter columns of a state-only section_jac's F and S made NaN (where it does not compute them)."""
+    SM.fill_block(F, F.shape[0] // n, 0, n, d, math.nan)
+    SM.fill_block(S, S.shape[0] // d, 0, d, n, math.nan)
 
 
 # stand-ins for models or runs without derivatives (never called when W has no columns)

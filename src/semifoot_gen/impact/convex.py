@@ -75,20 +75,14 @@ def impact_core(th, dth, c1, p):
     return out, dE, lam
 
 
-@nb.njit(cache=True, nogil=True)
-def impact_core_jac(th, dth, c1, p, D):
-    """D (3 x 19) = d[dtheta+ swapped (2); Delta E]/d[theta1, theta2, dtheta1, dtheta2, c1, c2, p (13)] of impact_core.
+N_STATE_COLS = 6  # impact_core_jac's columns before p: theta1, theta2, dtheta1, dtheta2, c1, c2
 
-    c2 = clamp(theta2 - gamma, psi_heel, psi_toe) is a column of its own (the
-    caller chains it).  Exact: the KKT system of the impact, K [dq+; lambda] =
-    [Mbar dq-; 0], differentiated at the solution with the kernel impact_jac:
-    d[dq+; lambda] = -K^-1 dR, d Delta E = -1/2 (d(lambda^T J_I dq-) + (J_I dq-)^T d lambda).
-    Returns det K (0: singular, D undefined).
-    """
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def impact_kkt(th, dth, c1, p):
+    """(the KKT matrix [[Mbar, J_I^T], [J_I, 0]] (10 x 10), J_I dq-, c2, dq+, lambda) of the impact at th."""
     Mb, J, dq, dqp, lam = impact_solve(th, dth, c1, p)
     c2 = clamp(th[1] - p[K.P_GAMMA], p[K.P_PSI_HEEL], p[K.P_PSI_TOE])
-    R = np.empty((11, 19))
-    K.impact_jac(th, dth, c1, c2, dqp, lam, p, R)
     A = np.zeros((10, 10))
     for i in range(6):
         for j in range(6):
@@ -96,18 +90,58 @@ def impact_core_jac(th, dth, c1, p, D):
         for j in range(4):
             A[i, 6 + j] = J[j, i]
             A[6 + j, i] = J[j, i]
-    B = np.empty((10, 19))
-    for i in range(10):
-        for j in range(19):
-            B[i, j] = -R[i, j]
-    X, det = SM.solve(A, B)
-    Jdq = SM.matvec(J, dq)
-    for j in range(19):
-        D[0, j] = X[5, j]
-        D[1, j] = X[2, j]
-        s = R[10, j]
+    return A, SM.matvec(J, dq), c2, dqp, lam
+
+
+@nb.njit(cache=True, nogil=True)
+def kkt_columns(A, R, D, c0):
+    """D[:2, c0 + j] = d(dtheta+ swapped)/dx_j from the residual partials R (10 x k): d[dq+; lambda] = -A^-1 dR.
+
+    Returns (X = d[dq+; lambda]/dx (10 x k), det A).
+    """
+    X, det = SM.solve(A, -R)
+    for j in range(R.shape[1]):
+        D[0, c0 + j] = X[5, j]
+        D[1, c0 + j] = X[2, j]
+    return X, det
+
+
+@nb.njit(cache=True, nogil=True)
+def impact_core_jac(th, dth, c1, p, D):
+    """D (2 x 6) = d(dtheta+ swapped)/d[theta1, theta2, dtheta1, dtheta2, c1, c2] of impact_core (no parameter kernel).
+
+    c2 = clamp(theta2 - gamma, psi_heel, psi_toe) is a column of its own (the
+    caller chains it).  Exact: the KKT system of the impact, K [dq+; lambda] =
+    [Mbar dq-; 0], differentiated at the solution with the kernel impact_jac:
+    d[dq+; lambda] = -K^-1 dR.  Returns det K (0: singular, D undefined).
+    """
+    A, _, c2, dqp, lam = impact_kkt(th, dth, c1, p)
+    R = np.empty((10, N_STATE_COLS))
+    K.impact_jac(th, dth, c1, c2, dqp, lam, p, R)
+    return kkt_columns(A, R, D, 0)[1]
+
+
+@nb.njit(cache=True, nogil=True)
+def impact_core_jac_wide(th, dth, c1, p, D):
+    """D (3 x 19) = d[dtheta+ swapped (2); Delta E]/d[theta1, theta2, dtheta1, dtheta2, c1, c2, p (13)] of impact_core.
+
+    impact_core_jac's columns, then the parameters' (kernel impact_jac_p) and
+    the energy change's row: d Delta E = -1/2 (d(lambda^T J_I dq-) + (J_I dq-)^T d lambda)
+    (kernel impact_energy_grad).  Returns det K (0: singular, D undefined).
+    """
+    A, Jdq, c2, dqp, lam = impact_kkt(th, dth, c1, p)
+    R = np.empty((10, N_STATE_COLS))
+    K.impact_jac(th, dth, c1, c2, dqp, lam, p, R)
+    Rp = np.empty((10, K.N_PARAMS))
+    K.impact_jac_p(th, dth, c1, c2, dqp, lam, p, Rp)
+    e = np.empty(N_STATE_COLS + K.N_PARAMS)
+    K.impact_energy_grad(th, dth, c1, c2, dqp, lam, p, e)
+    X, det = kkt_columns(A, R, D, 0)
+    Xp, _ = kkt_columns(A, Rp, D, N_STATE_COLS)
+    for j in range(e.shape[0]):
+        s = e[j]
         for k in range(4):
-            s += Jdq[k] * X[6 + k, j]
+            s += Jdq[k] * (X[6 + k, j] if j < N_STATE_COLS else Xp[6 + k, j - N_STATE_COLS])
         D[2, j] = -0.5 * s
     return det
 

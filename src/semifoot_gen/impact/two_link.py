@@ -70,49 +70,115 @@ def heel_strike_core(th, dth, p):
     return out, dE, lam
 
 
-@nb.njit(cache=True, nogil=True)
-def heel_strike_jac(th, dth, p):
-    """The heel-strike map and its exact Jacobian at leg angles th, by the null-space route.
-
-    Returns (dtheta+ (2,), Delta E_hs [J], J (3, 4 + N_PARAMS)) with
-    J = d[dtheta1+, dtheta2+, Delta E_hs]/d[theta1, theta2, dtheta1, dtheta2, p];
-    dtheta+ is in the swapped order of eq. (15), as heel_strike_core returns it.
-    A w+ = B dtheta^- (generated heel_strike_blocks) gives w+; its derivatives
-    come from the generated residual and energy partials (derive/models/compass.py:
-    heel_strike_partials).
-    """
-    npar = p.shape[0]
+@nb.njit(cache=True, nogil=True, inline="always")
+def _heel_strike_solution(th, dth, p):
+    """(blocks [Mpre, A, B], A^-1 as (a00, a01, a10, a11), w+) of the null-space heel-strike A w+ = B dtheta^- at th."""
     blk = np.empty((3, 2, 2))
     K.heel_strike_blocks(th, p, blk)
-    Mp, A, B = blk[0], blk[1], blk[2]
+    A, B = blk[1], blk[2]
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    i00, i01, i10, i11 = A[1, 1] / det, -A[0, 1] / det, -A[1, 0] / det, A[0, 0] / det
+    ai = (A[1, 1] / det, -A[0, 1] / det, -A[1, 0] / det, A[0, 0] / det)
     bd0 = B[0, 0] * dth[0] + B[0, 1] * dth[1]
     bd1 = B[1, 0] * dth[0] + B[1, 1] * dth[1]
     w = np.empty(2)
-    w[0] = i00 * bd0 + i01 * bd1
-    w[1] = i10 * bd0 + i11 * bd1
-    Rj = np.empty((2, 2 + npar))
-    Eg = np.empty(2 + npar)
+    w[0] = ai[0] * bd0 + ai[1] * bd1
+    w[1] = ai[2] * bd0 + ai[3] * bd1
+    return blk, ai, w
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _rate_rows(J, ai, R, c0, ncols, sign):
+    """J[row, c0 + j] = sign (A^-1 R)[leg, j] on the swapped rows (row 0 is the landing leg 2's rate)."""
+    for row, leg in ((0, 1), (1, 0)):
+        a0, a1 = (ai[2], ai[3]) if leg == 1 else (ai[0], ai[1])
+        for j in range(ncols):
+            J[row, c0 + j] = sign * (a0 * R[0, j] + a1 * R[1, j])
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _state_jacobian(th, dth, p, blk, ai, w, J):
+    """J[:2, :4] = d[dtheta1+, dtheta2+]/d[theta1, theta2, dtheta1, dtheta2] (generated heel_strike_residual_jacobian).
+
+    dw+/d theta = -A^-1 dr/d theta, dw+/d dtheta^- = A^-1 B.
+    """
+    Rj = np.empty((2, 2))
     K.heel_strike_residual_jacobian(th, dth, w, p, Rj)
-    K.heel_strike_energy_gradient(th, dth, w, p, Eg)
-    J = np.empty((3, 4 + npar))
-    for row, leg in ((0, 1), (1, 0)):  # the legs swap: the landing leg (2) is the new stance leg
-        a0, a1 = (i10, i11) if leg == 1 else (i00, i01)
-        for j in range(2 + npar):
-            col = j if j < 2 else j + 2
-            J[row, col] = -(a0 * Rj[0, j] + a1 * Rj[1, j])
-        for j in range(2):
-            J[row, 2 + j] = a0 * B[0, j] + a1 * B[1, j]
-    for j in range(2 + npar):
-        J[2, j if j < 2 else j + 2] = Eg[j]
-    for j in range(2):
-        J[2, 2 + j] = w[0] * B[0, j] + w[1] * B[1, j] - (Mp[j, 0] * dth[0] + Mp[j, 1] * dth[1])
+    _rate_rows(J, ai, Rj, 0, 2, -1.0)
+    _rate_rows(J, ai, blk[2], 2, 2, 1.0)
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _swapped_and_energy(blk, w, dth):
+    """(dtheta+ in the swapped order of eq. (15), Delta E_hs = 1/2 w+^T A w+ - 1/2 dtheta^T Mpre dtheta)."""
+    Mp, A = blk[0], blk[1]
     wa = w[0] * (A[0, 0] * w[0] + A[0, 1] * w[1]) + w[1] * (A[1, 0] * w[0] + A[1, 1] * w[1])
     dm = dth[0] * (Mp[0, 0] * dth[0] + Mp[0, 1] * dth[1]) + dth[1] * (Mp[1, 0] * dth[0] + Mp[1, 1] * dth[1])
     out = np.empty(2)
     out[0], out[1] = w[1], w[0]
-    return out, 0.5 * (wa - dm), J
+    return out, 0.5 * (wa - dm)
+
+
+@nb.njit(cache=True, nogil=True)
+def heel_strike_jac(th, dth, p):
+    """The heel-strike map and its exact Jacobian in the state at leg angles th, by the null-space route.
+
+    Returns (dtheta+ (2,), Delta E_hs [J], J (2, 4)) with
+    J = d[dtheta1+, dtheta2+]/d[theta1, theta2, dtheta1, dtheta2]: what the
+    Newton solver's exact step Jacobian needs (no parameter kernel is
+    compiled).  dtheta+ is in the swapped order of eq. (15), as
+    heel_strike_core returns it.  A w+ = B dtheta^- (generated
+    heel_strike_blocks) gives w+; its derivatives come from the generated
+    residual partials (derive/models/compass.py: heel_strike_partials).
+    """
+    blk, ai, w = _heel_strike_solution(th, dth, p)
+    J = np.empty((2, 4))
+    _state_jacobian(th, dth, p, blk, ai, w, J)
+    out, dE = _swapped_and_energy(blk, w, dth)
+    return out, dE, J
+
+
+@nb.njit(cache=True, nogil=True)
+def heel_strike_jac_wide(th, dth, p):
+    """heel_strike_jac with the energy change's row and the parameter columns, for sensitivities.
+
+    Returns (dtheta+ (2,), Delta E_hs [J], J (3, 4 + N_PARAMS)) with
+    J = d[dtheta1+, dtheta2+, Delta E_hs]/d[theta1, theta2, dtheta1, dtheta2, p];
+    J[:2, :4] is heel_strike_jac's.
+    """
+    blk, ai, w = _heel_strike_solution(th, dth, p)
+    Mp, B = blk[0], blk[2]
+    npar = K.N_PARAMS
+    J = np.empty((3, 4 + npar))
+    _state_jacobian(th, dth, p, blk, ai, w, J)
+    Rp = np.empty((2, npar))
+    K.heel_strike_residual_parameter_jacobian(th, dth, w, p, Rp)
+    _rate_rows(J, ai, Rp, 4, npar, -1.0)
+    Eg = np.empty(2 + npar)
+    K.heel_strike_energy_gradient(th, dth, w, p, Eg)
+    for j in range(2 + npar):
+        J[2, j if j < 2 else j + 2] = Eg[j]
+    for j in range(2):
+        J[2, 2 + j] = w[0] * B[0, j] + w[1] * B[1, j] - (Mp[j, 0] * dth[0] + Mp[j, 1] * dth[1])
+    out, dE = _swapped_and_energy(blk, w, dth)
+    return out, dE, J
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def place_rows(D, w, Jh, rows, cols, p0):
+    """Jh's rows into a model's jump matrix D (row-major, width w), for each (r, row) of ``rows``.
+
+    D[r, cols[j]] = Jh[row, j] (the state columns [theta1, theta2, dtheta1,
+    dtheta2] in the model's order) and, when w > p0 and Jh has them,
+    D[r, p0 + k] = Jh[row, 4 + k] (the impact parameters' columns); a row
+    that Jh does not have (heel_strike_jac's energy row) is left alone.
+    """
+    for r, row in rows:
+        if row < Jh.shape[0]:
+            for j in range(4):
+                D[r * w + cols[j]] = Jh[row, j]
+            if w > p0:
+                for k in range(Jh.shape[1] - 4):
+                    D[r * w + p0 + k] = Jh[row, 4 + k]
 
 
 @nb.njit(cache=True)

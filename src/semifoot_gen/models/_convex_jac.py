@@ -15,10 +15,14 @@ the derivatives are those of the functions the model runs, to rounding:
 * section: theta2+ of to_full solves the reduced clearance = 0 (solve_theta2),
   differentiated by the implicit-function theorem.
 
-Columns: [y (n), p (the model's 13, then the impact model's 13), c]; the
-parameter columns are filled only when the matrix is wider than n.
+Columns: [y (n), p (the model's 13, then the impact model's 13), c].  Two
+variants of each (hybrid/layout.py): flow_jac, jump_jac, section_jac fill the
+state columns only (Newton's exact Jacobian; they compile no parameter
+kernel; section_jac leaves the parameter columns NaN), flow_jac_wide,
+jump_jac_wide, section_jac_wide also the parameter columns (when the matrix is
+wider than n) and the energy change's row.
 Contacts: a sole parameter is free (theta - gamma, code FREE) or clamped at
-an end (HEEL_END: psi_heel, TOE_END: psi_toe); see clamp_code and mode_code.
+an end (HEEL_END: psi_heel, TOE_END: psi_toe); see models/_convex_contact.py.
 """
 
 from __future__ import annotations
@@ -30,176 +34,156 @@ import numpy as np
 
 from semifoot_gen._kernels import convex as K
 from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import small as SM
+from semifoot_gen.hybrid import variational as V
 from semifoot_gen.impact import convex as IC
+from semifoot_gen.models._convex_contact import (
+    chain_contact, chain_contact_p, clamp_code, landing_code, mode_code, reduced_grad, reduced_grad_p,
+)
 from semifoot_gen.models._convex_flow import (
-    BELOW_TOL, HEEL, NP, ROLLING, TH1, TH2, TOE, W1, W2, accel, contact_of, strike_gap, switch_gap,
+    BELOW_TOL, NP, ROLLING, TH1, TH2, TOE, W1, W2, accel, contact_of, strike_gap, switch_gap,
 )
 
-FREE, HEEL_END, TOE_END = 0, 1, 2
-N_IMPACT = 6 + NP  # impact_core_jac columns: theta1, theta2, dtheta1, dtheta2, c1, c2, p
+N_IMPACT = IC.N_STATE_COLS + NP  # impact_core_jac_wide columns: theta1, theta2, dtheta1, dtheta2, c1, c2, p
 assert (TH1, TH2, W1, W2) == (0, 1, 2, 3)  # the kernels' state columns are the state's order
 
 
-@nb.njit(cache=True, nogil=True)
-def clamp_code(x, lo, hi):
-    """FREE, HEEL_END or TOE_END: which value IC.clamp(x, lo, hi) takes."""
-    if x < lo:
-        return HEEL_END
-    if x > hi:
-        return TOE_END
-    return FREE
-
-
-@nb.njit(cache=True, nogil=True)
-def mode_code(mode):
-    """The stance contact of a mode as a clamp code (rolling: theta1 - gamma)."""
-    if mode == TOE:
-        return TOE_END
-    if mode == HEEL:
-        return HEEL_END
-    return FREE
-
-
-@nb.njit(cache=True, nogil=True)
-def chain_contact(out, o, v, code, th_col, base, params):
-    """out[o + .] += v d(sole parameter)/d[...]: theta column th_col, or p columns from base (only if params)."""
-    if code == FREE:
-        out[o + th_col] += v
-        if params:
-            out[o + base + K.P_GAMMA] -= v
-    elif params:
-        out[o + base + (K.P_PSI_HEEL if code == HEEL_END else K.P_PSI_TOE)] += v
-
-
-@nb.njit(cache=True, nogil=True)
-def contact_value(code, th, p):
-    if code == HEEL_END:
-        return p[K.P_PSI_HEEL]
-    if code == TOE_END:
-        return p[K.P_PSI_TOE]
-    return th - p[K.P_GAMMA]
-
-
-@nb.njit(cache=True, nogil=True)
-def reduced_grad(th, k1, k2, p, g):
-    """g (2 + NP) = d/d[theta1, theta2, p] of the reduced clearance (IC.reduced_clearance) with contact codes k1, k2.
-
-    NaN at theta1 = theta2, where the reduced clearance is not defined.
-    """
-    s = 2.0 * math.sin(0.5 * (th[0] - th[1]))
-    if s == 0.0:
-        for j in range(2 + NP):
-            g[j] = math.nan
-        return
-    c1 = contact_value(k1, th[0], p)
-    c2 = contact_value(k2, th[1], p)
-    raw = np.empty(4 + NP)
-    K.clearance_grad(th, c1, c2, p, raw)
-    g[0] = raw[0]
-    g[1] = raw[1]
-    for j in range(NP):
-        g[2 + j] = raw[4 + j]
-    chain_contact(g, 0, raw[2], k1, 0, 2, True)
-    chain_contact(g, 0, raw[3], k2, 1, 2, True)
-    ds = math.cos(0.5 * (th[0] - th[1]))
-    cl = K.swing_point_clearance(th, c1, c2, p)
-    for j in range(2 + NP):
-        g[j] /= s
-    g[0] -= cl * ds / (s * s)
-    g[1] += cl * ds / (s * s)
-
-
+# ------------------------------------------------------------------ flow
 @nb.njit(cache=True, nogil=True, inline="always")
-def stance_partials(mode, y, ddth, p, params, A, Ap):
-    """A (3 x 4) = d[r; dX_g]/dy and, if params, Ap (3 x NP) = d[r; dX_g]/dp[:NP] (a pivot's c1 chained)."""
+def stance_partials(mode, y, ddth, p, A):
+    """A (3 x 4) = d[r; dX_g]/dy of the mode's stance rows (kernels stance_jac, stance_jac_pivot)."""
     th, dth = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
     if mode == ROLLING:
         K.stance_jac(th, dth, ddth, p, A)
-        if params:
-            K.stance_jac_p(th, dth, ddth, p, Ap)
-        return
-    c1 = contact_of(mode, y, p)
-    K.stance_jac_pivot(th, dth, ddth, c1, p, A)
-    if params:
-        B = np.empty((3, NP + 1))
-        K.stance_jac_p_pivot(th, dth, ddth, c1, p, B)
-        col = K.P_PSI_TOE if mode == TOE else K.P_PSI_HEEL
-        for i in range(3):
-            for j in range(NP):
-                Ap[i, j] = B[i, j]
-            Ap[i, col] += B[i, NP]
+    else:
+        K.stance_jac_pivot(th, dth, ddth, contact_of(mode, y, p), p, A)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def torque_jac(mode, y, p, c, A, Ap, du):
-    """du = d u_H/d[y, p, c] (its length the width) of hip_torque, from the dX_g rows of A, Ap."""
-    n = y.shape[0]
-    params = du.shape[0] > n
-    gain_col = n + p.shape[0] + L.C_GAIN
-    if c[L.C_KIND] == L.KIND_PASSIVE:
+def stance_partials_p(mode, y, ddth, p, Ap):
+    """Ap (3 x NP) = d[r; dX_g]/dp[:NP] of the mode's stance rows (a pivot's c1 chained)."""
+    th, dth = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+    if mode == ROLLING:
+        K.stance_jac_p(th, dth, ddth, p, Ap)
         return
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        if params:
-            du[gain_col] = 1.0
-        return
+    B = np.empty((3, NP + 1))
+    K.stance_jac_p_pivot(th, dth, ddth, contact_of(mode, y, p), p, B)
+    col = K.P_PSI_TOE if mode == TOE else K.P_PSI_HEEL
+    for i in range(3):
+        for j in range(NP):
+            Ap[i, j] = B[i, j]
+        Ap[i, col] += B[i, NP]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def uvpdw_terms(mode, y, p):
+    """(dX_g, dtheta_H) of the UVPDW law at y (the mode's contact)."""
     th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
     if mode == ROLLING:
-        vx = K.com_x_dot(th, w, p)
-    else:
-        vx = K.com_x_dot_pivot(th, w, contact_of(mode, y, p), p)
-    dthH = y[W1] - y[W2]
+        return K.com_x_dot(th, w, p), y[W1] - y[W2]
+    return K.com_x_dot_pivot(th, w, contact_of(mode, y, p), p), y[W1] - y[W2]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def torque_jac(mode, y, p, c, A, du):
+    """du[:n] = d u_H/dy of hip_torque, from the dX_g row of A (the rest of du untouched)."""
+    if c[L.C_KIND] != L.KIND_UVPDW:
+        return  # passive, constant torque: u_H does not depend on the state
+    vx, dthH = uvpdw_terms(mode, y, p)
     G = c[L.C_GAIN]
-    for j in range(n):
+    for j in range(y.shape[0]):
         du[j] = G * A[2, j] / dthH
     du[W1] -= G * vx / (dthH * dthH)
     du[W2] += G * vx / (dthH * dthH)
-    if params:
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def torque_jac_p(mode, y, p, c, Ap, du):
+    """du[n:] = d u_H/d[p, c] of hip_torque, from the dX_g row of Ap."""
+    n = y.shape[0]
+    gain_col = n + p.shape[0] + L.C_GAIN
+    if c[L.C_KIND] == L.KIND_TORQUE:
+        du[gain_col] = 1.0
+    elif c[L.C_KIND] == L.KIND_UVPDW:
+        vx, dthH = uvpdw_terms(mode, y, p)
         for j in range(NP):
-            du[n + j] = G * Ap[2, j] / dthH
+            du[n + j] = c[L.C_GAIN] * Ap[2, j] / dthH
         du[gain_col] = vx / dthH
 
 
-def flow_jac(mode, t, y, p, c, F):
-    """F = [f (n); J (n x w, flattened)]: f = rhs(y), J = d rhs/d[y, p, c]; w = len(F) // n - 1 (n: state columns only).
+@nb.njit(cache=True, nogil=True, inline="always")
+def _rate_column(J, w, j, M, du_j, d0, d1):
+    """Column j of the rate rows of J: M^-1 ([1, -1] du_j - [d0, d1])."""
+    r0 = du_j - d0
+    r1 = -du_j - d1
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    J[W1 * w + j] = (M[1, 1] * r0 - M[0, 1] * r1) / det
+    J[W2 * w + j] = (M[0, 0] * r1 - M[1, 0] * r0) / det
 
-    0 or the rhs abort code.
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def flow_state(mode, y, p, c, F, M, du):
+    """f = rhs(y) and J's state columns (F = [f (n); J (n rows of width w)], J zeroed first); 0 or the rhs code.
+
+    M (2 x 2) is left holding the mode's mass matrix and du (w, zeros) d u_H/dy, for flow_parameters.
     """
     n = y.shape[0]
     w = F.shape[0] // n - 1
     code = accel(mode, y, p, c, F[:n])
     if code != 0:
         return code
-    dy = F[:n]
     J = F[n:]
-    params = w > n
     A = np.empty((3, n))
-    Ap = np.zeros((3, NP))
-    stance_partials(mode, y, dy[W1 : W2 + 1].copy(), p, params, A, Ap)
-    M = np.empty((2, 2))
+    stance_partials(mode, y, F[W1 : W2 + 1].copy(), p, A)
     if mode == ROLLING:
         K.mass_matrix(y[TH1 : TH2 + 1], p, M)
     else:
         K.mass_matrix_pivot(y[TH1 : TH2 + 1], contact_of(mode, y, p), p, M)
-    du = np.zeros(w)
-    torque_jac(mode, y, p, c, A, Ap, du)
-    for j in range(n * w):
-        J[j] = 0.0
+    torque_jac(mode, y, p, c, A, du)
+    SM.fill(J, 0.0)
     J[TH1 * w + W1] = 1.0
     J[TH2 * w + W2] = 1.0
-    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    for j in range(w):
-        d0, d1 = 0.0, 0.0
-        if j < n:
-            d0, d1 = A[0, j], A[1, j]
-        elif j < n + NP:
-            d0, d1 = Ap[0, j - n], Ap[1, j - n]
-        r0 = du[j] - d0
-        r1 = -du[j] - d1
-        J[W1 * w + j] = (M[1, 1] * r0 - M[0, 1] * r1) / det
-        J[W2 * w + j] = (M[0, 0] * r1 - M[1, 0] * r0) / det
+    for j in range(n):
+        _rate_column(J, w, j, M, du[j], A[0, j], A[1, j])
     return 0
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def flow_parameters(mode, y, p, c, F, M, du):
+    """The parameter columns of J (width w > n) after flow_state(mode, y, p, c, F, M, du) returned 0."""
+    n = y.shape[0]
+    w = F.shape[0] // n - 1
+    Ap = np.zeros((3, NP))
+    stance_partials_p(mode, y, F[W1 : W2 + 1].copy(), p, Ap)
+    torque_jac_p(mode, y, p, c, Ap, du)
+    for j in range(n, w):  # the impact half of p and the controller (but C_GAIN) do not enter the flow
+        k = j - n
+        _rate_column(F[n:], w, j, M, du[j], Ap[0, k] if k < NP else 0.0, Ap[1, k] if k < NP else 0.0)
+
+
+def flow_jac(mode, t, y, p, c, F):
+    """flow_jac of hybrid/layout.py, the state columns only (w = n; a wider F gets J all NaN); 0 or the rhs abort code."""
+    n = y.shape[0]
+    code = flow_state(mode, y, p, c, F, np.empty((2, 2)), np.zeros(F.shape[0] // n - 1))
+    if code == 0:
+        V.state_only_flow(F, n)
+    return code
+
+
+def flow_jac_wide(mode, t, y, p, c, F):
+    """F = [f (n); J (n x w, flattened)]: f = rhs(y), J = d rhs/d[y, p, c]; w = len(F) // n - 1 (n: state columns only).
+
+    0 or the rhs abort code.
+    """
+    n = y.shape[0]
+    M, du = np.empty((2, 2)), np.zeros(F.shape[0] // n - 1)
+    code = flow_state(mode, y, p, c, F, M, du)
+    if code == 0 and F.shape[0] > n * (n + 1):
+        flow_parameters(mode, y, p, c, F, M, du)
+    return code
+
+
+# ------------------------------------------------------------------ events
 @nb.njit(cache=True, nogil=True, inline="always")
 def switch_grad(mode, y, p, G):
     """G = d/d[y, p, c] of the sole-end component of the guard that fires (as reset's _switch picks it)."""
@@ -218,96 +202,163 @@ def switch_grad(mode, y, p, G):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def strike_grad(mode, y, p, c, G):
-    """G = d/d[y, p, c] of the heel-strike component: the reduced clearance (contact from the mode), 0 unarmed."""
-    n = y.shape[0]
+def strike_grad(mode, y, p, c, G, g, raw):
+    """G's state entries of the heel-strike component: the reduced clearance (contact from the mode).
+
+    False (G left 0) while unarmed, where the component is the constant 1; g (2 + NP), raw (4): reduced_grad's.
+    """
     if y[TH1] - y[TH2] <= 2.0 * c[L.C_MIN_ALPHA]:
-        return  # the component is the constant 1
+        return False
     th = y[TH1 : TH2 + 1].copy()
-    g = np.empty(2 + NP)
-    reduced_grad(th, mode_code(mode), clamp_code(th[1] - p[K.P_GAMMA], p[K.P_PSI_HEEL], p[K.P_PSI_TOE]), p, g)
+    reduced_grad(th, mode_code(mode), landing_code(th, p), p, g, raw)
     G[TH1] = g[0]
     G[TH2] = g[1]
-    if G.shape[0] > n:
-        for j in range(NP):
-            G[n + j] = g[2 + j]
+    return True
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def strike_grad_p(mode, y, p, G, g, raw):
+    """G's parameter entries of the heel-strike component, after strike_grad(mode, y, p, c, G, g, raw) returned True."""
+    th = y[TH1 : TH2 + 1].copy()
+    reduced_grad_p(th, mode_code(mode), landing_code(th, p), p, g, raw)
+    for j in range(NP):
+        G[y.shape[0] + j] = g[2 + j]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def impact_rows(mode, D, w, X, k2, params):
+    """D zeroed, the legs swapped, then X's rows (IC.impact_core_jac*) as D's rows W1, W2 (and n, X's third row).
+
+    The contacts' columns c1, c2 chained into theta (and, if ``params``, into the impact half of p).
+    """
+    n = 4
+    SM.fill(D, 0.0)
+    D[TH1 * w + TH2] = 1.0
+    D[TH2 * w + TH1] = 1.0
+    for r in range(X.shape[0]):
+        o = (W1 if r == 0 else (W2 if r == 1 else n)) * w
+        for k in range(n):
+            D[o + k] = X[r, k]
+        chain_contact(D, o, X[r, 4], mode_code(mode), TH1)
+        chain_contact(D, o, X[r, 5], k2, TH2)
+        if params:
+            chain_contact_p(D, o, X[r, 4], mode_code(mode), n + NP)
+            chain_contact_p(D, o, X[r, 5], k2, n + NP)
+            for j in range(NP):
+                D[o + n + NP + j] += X[r, IC.N_STATE_COLS + j]
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def strike_jac(mode, y, p, D, w):
-    """D ((n + 1) x w) of the heel-strike reset: impact with the impact half of p, legs swapped; 0 or -1 (singular)."""
-    n = y.shape[0]
+    """D's state columns of the heel-strike reset: impact with the impact half of p, legs swapped; 0 or -1 (singular)."""
     pi = p[NP:]
     th = y[TH1 : TH2 + 1].copy()
-    X = np.empty((3, N_IMPACT))
+    X = np.empty((2, IC.N_STATE_COLS))
     if IC.impact_core_jac(th, y[W1 : W2 + 1].copy(), contact_of(mode, y, pi), pi, X) == 0.0:
         return -1
-    k2 = clamp_code(th[1] - pi[K.P_GAMMA], pi[K.P_PSI_HEEL], pi[K.P_PSI_TOE])
-    params = w > n
-    for j in range((n + 1) * w):
-        D[j] = 0.0
-    D[TH1 * w + TH2] = 1.0
-    D[TH2 * w + TH1] = 1.0
-    for r in range(3):
-        o = (W1 if r == 0 else (W2 if r == 1 else n)) * w
-        for k in range(n):
-            D[o + k] = X[r, k]
-        chain_contact(D, o, X[r, 4], mode_code(mode), TH1, n + NP, params)
-        chain_contact(D, o, X[r, 5], k2, TH2, n + NP, params)
-        if params:
-            for j in range(NP):
-                D[o + n + NP + j] += X[r, 6 + j]
+    impact_rows(mode, D, w, X, landing_code(th, pi), False)
     return 0
 
 
-def jump_jac(mode, t, y, p, c, G, D):
-    """G = d guard/d[y, z] of the component that fires, D = d[reset(y); Delta E]/d[y, z] ((n + 1) x w); 0 or -1."""
+@nb.njit(cache=True, nogil=True, inline="always")
+def strike_jac_wide(mode, y, p, D, w):
+    """strike_jac with the energy change's row and, when w > n, the parameter columns; 0 or -1 (singular)."""
+    pi = p[NP:]
+    th = y[TH1 : TH2 + 1].copy()
+    X = np.empty((3, N_IMPACT))
+    if IC.impact_core_jac_wide(th, y[W1 : W2 + 1].copy(), contact_of(mode, y, pi), pi, X) == 0.0:
+        return -1
+    impact_rows(mode, D, w, X, landing_code(th, pi), w > y.shape[0])
+    return 0
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def jump_start(mode, y, p, c, G, D):
+    """G zeroed, D the identity, then the event at y: True for a heel-strike (still to fill), False when done.
+
+    Done: the entry; a sole-end switch (G of its component); guard_armed (the guard
+    jumped at arming: G = 0, the reset the identity).
+    """
     n = y.shape[0]
-    w = D.shape[0] // (n + 1)
-    for j in range(G.shape[0]):
-        G[j] = 0.0
-    for j in range((n + 1) * w):
-        D[j] = 0.0
+    w = G.shape[0]
+    SM.fill(G, 0.0)
+    SM.fill(D, 0.0)
     for i in range(n):
         D[i * w + i] = 1.0
     if mode == L.ENTRY:
-        return 0
+        return False
     sg = strike_gap(mode, y, p, c)
     if switch_gap(mode, y, p) < sg:
         switch_grad(mode, y, p, G)
+        return False
+    return sg >= -BELOW_TOL
+
+
+def jump_jac(mode, t, y, p, c, G, D):
+    """jump_jac of hybrid/layout.py, the state columns only (w = n); D's energy row NaN (all of D if w > n); 0 or -1."""
+    code = 0
+    if jump_start(mode, y, p, c, G, D):
+        strike_grad(mode, y, p, c, G, np.empty(2 + NP), np.empty(4))
+        code = strike_jac(mode, y, p, D, G.shape[0])
+    V.state_only_jump(G, D, y.shape[0])
+    return code
+
+
+def jump_jac_wide(mode, t, y, p, c, G, D):
+    """G = d guard/d[y, z] of the component that fires, D = d[reset(y); Delta E]/d[y, z] ((n + 1) x w); 0 or -1."""
+    if not jump_start(mode, y, p, c, G, D):
         return 0
-    if sg < -BELOW_TOL:
-        return 0  # guard_armed: the guard jumped at arming; the reset is the identity
-    strike_grad(mode, y, p, c, G)
-    return strike_jac(mode, y, p, D, w)
+    g, raw = np.empty(2 + NP), np.empty(4)
+    if strike_grad(mode, y, p, c, G, g, raw) and G.shape[0] > y.shape[0]:
+        strike_grad_p(mode, y, p, G, g, raw)
+    return strike_jac_wide(mode, y, p, D, G.shape[0])
 
 
-def section_jac(x, y, p, F, S):
-    """F = d to_full(x)/d[x, p] (n x (d + len(p))), S = d to_section(y)/d[y, p] (d x (n + len(p))); 0 or 1."""
-    n = y.shape[0]
-    d = x.shape[0]
-    wf = F.shape[0] // n
-    ws = S.shape[0] // d
-    for j in range(F.shape[0]):
-        F[j] = 0.0
-    for j in range(S.shape[0]):
-        S[j] = 0.0
+# ------------------------------------------------------------------ section
+@nb.njit(cache=True, nogil=True, inline="always")
+def section_state(x, y, p, F, S, g, raw):
+    """(0 or 1, theta, k1, k2): F and S zeroed, then their state columns; 1 where there is no section point.
+
+    theta2 of to_full solves the reduced clearance = 0 (solve_theta2), differentiated
+    by the implicit-function theorem; k1, k2 the contacts' clamp codes; g, raw: reduced_grad's.
+    """
+    n, d = y.shape[0], x.shape[0]
+    wf, ws = F.shape[0] // n, S.shape[0] // d
+    SM.fill(F, 0.0)
+    SM.fill(S, 0.0)
     th = np.empty(2)
     th[0] = x[0]
     th[1] = IC.solve_theta2(x[0], p)
     lo, hi, gam = p[K.P_PSI_HEEL], p[K.P_PSI_TOE], p[K.P_GAMMA]
-    g = np.empty(2 + NP)
-    reduced_grad(th, clamp_code(th[0] - gam, lo, hi), clamp_code(th[1] - gam, lo, hi), p, g)
+    k1, k2 = clamp_code(th[0] - gam, lo, hi), clamp_code(th[1] - gam, lo, hi)
+    reduced_grad(th, k1, k2, p, g, raw)
     if not (math.isfinite(g[1]) and g[1] != 0.0):  # no section point (theta2 not found, or theta1 = theta2)
-        return 1
+        return 1, th, k1, k2
     F[TH1 * wf] = 1.0
     F[TH2 * wf] = -g[0] / g[1]
     F[W1 * wf + 1] = 1.0
     F[W2 * wf + 2] = 1.0
-    if wf > d:
-        for j in range(NP):
-            F[TH2 * wf + d + j] = -g[2 + j] / g[1]
     S[TH1] = 1.0
     S[ws + W1] = 1.0
     S[2 * ws + W2] = 1.0
-    return 0
+    return 0, th, k1, k2
+
+
+def section_jac(x, y, p, F, S):
+    """section_jac of hybrid/layout.py, the state columns (the parameter columns NaN); 0 or 1."""
+    code, _, _, _ = section_state(x, y, p, F, S, np.empty(2 + NP), np.empty(4))
+    V.state_only_section(F, S, y.shape[0], x.shape[0])
+    return code
+
+
+def section_jac_wide(x, y, p, F, S):
+    """F = d to_full(x)/d[x, p] (n x (d + len(p))), S = d to_section(y)/d[y, p] (d x (n + len(p))); 0 or 1."""
+    g, raw = np.empty(2 + NP), np.empty(4)
+    code, th, k1, k2 = section_state(x, y, p, F, S, g, raw)
+    d = x.shape[0]
+    wf = F.shape[0] // y.shape[0]
+    if code == 0 and wf > d:
+        reduced_grad_p(th, k1, k2, p, g, raw)
+        for j in range(NP):
+            F[TH2 * wf + d + j] = -g[2 + j] / g[1]
+    return code

@@ -13,8 +13,8 @@ import numpy as np
 from semifoot_gen.errors import CapabilityError
 from semifoot_gen.hybrid import layout as L
 
-FLOW_SIGS = (L.RHS_SIG, L.GUARD_SIG, L.CHECK_SIG, L.RESET_SIG, L.SECTION_SIG, L.SECTION_SIG, L.OUTPUT_SIG,
-             L.FLOW_JAC_SIG, L.JUMP_JAC_SIG, L.SECTION_JAC_SIG)
+JAC_SIGS = (L.FLOW_JAC_SIG, L.JUMP_JAC_SIG, L.SECTION_JAC_SIG)
+FLOW_SIGS = (L.RHS_SIG, L.GUARD_SIG, L.CHECK_SIG, L.RESET_SIG, L.SECTION_SIG, L.SECTION_SIG, L.OUTPUT_SIG) + 2 * JAC_SIGS
 _COMPILE = threading.Lock()
 
 
@@ -41,8 +41,12 @@ class HybridModel:
                     signatures of hybrid/layout.py; compiled to numba cfuncs (``funcs``) on first
                     use, so a registered model that is never used costs no compilation
     variational     the plain functions (flow_jac, jump_jac, section_jac) of hybrid/layout.py: exact
-                    derivatives of the flow, the events and the section maps; compiled (``jac_funcs``)
-                    on first use; () for a model without them (the engine then differentiates numerically)
+                    derivatives of the flow, the events and the section maps in the state (the state-only
+                    variant: what Newton's exact Jacobian needs); compiled (``jac_funcs``) on first use;
+                    () for a model without them (the engine then differentiates numerically)
+    wide_variational  the same three with the parameter columns (and the energy change's row) as well,
+                    for sensitivities and arclength; compiled (``wide_jac_funcs``) only when parameter
+                    columns are first asked for
     n_section       dimension of the Poincaré section
     n_aux           width of the reset's aux record (aux[0] = Delta E [J])
     statuses        engine status -> name (hybrid/layout.py), beyond "walked"
@@ -86,6 +90,7 @@ class HybridModel:
     landmarks: Callable | None = None  # (theta, p) -> (points, X_g, Z_g) where they depend on the contact mode
     description: str = ""
     variational: tuple = ()
+    wide_variational: tuple = ()
 
     @property
     def funcs(self) -> tuple:
@@ -99,14 +104,21 @@ class HybridModel:
 
     @property
     def jac_funcs(self) -> tuple:
-        """The compiled cfuncs of ``variational`` (flow_jac, jump_jac, section_jac)."""
+        """The compiled state-only cfuncs of ``variational`` (flow_jac, jump_jac, section_jac)."""
         if not self.variational:
             raise CapabilityError(f"the {self.name} model has no exact derivatives (no variational functions)")
         return self._compiled(slice(7, 10))
 
+    @property
+    def wide_jac_funcs(self) -> tuple:
+        """The compiled cfuncs of ``wide_variational``: the derivatives with their parameter columns."""
+        if not self.wide_variational:
+            raise CapabilityError(f"the {self.name} model has no parameter derivatives (no wide variational functions)")
+        return self._compiled(slice(10, 13))
+
     def _compiled(self, part: slice) -> tuple:
         key = f"_cfuncs_{part.start}"
-        plain = self.flow + tuple(self.variational)
+        plain = self.flow + tuple(self.variational) + tuple(self.wide_variational)
         with _COMPILE:
             if key not in self.__dict__:
                 self.__dict__[key] = tuple(nb.cfunc(sig, cache=True)(f) for sig, f in zip(FLOW_SIGS[part], plain[part]))

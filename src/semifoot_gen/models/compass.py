@@ -31,6 +31,7 @@ import numpy as np
 from semifoot_gen._kernels import compass as K
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
+from semifoot_gen.hybrid import variational as V
 from semifoot_gen.impact import two_link
 from semifoot_gen.impact.two_link import heel_strike_core
 from semifoot_gen.models.base import HybridModel
@@ -137,16 +138,16 @@ def output(mode, t, y, p, c, out):
 
 
 # ------------------------------------------------------------------ exact derivatives
-@nb.njit(cache=True, nogil=True, inline="always")
-def torque_gradient(y, p, c, du, wide, gs):
-    """du = d u_H/d[theta (2), dtheta (2), p[:NP] (NP), C_GAIN] of the controller (eq. 4 for UVPDW).
+# Two variants (hybrid/layout.py): flow_jac, jump_jac fill the state columns only (Newton's exact Jacobian;
+# no parameter kernel is compiled), the *_wide ones also the parameter columns; section_jac serves both.
+N_SCRATCH = 25 + NP  # flow_state's scratch: M (4), b (2), ddtheta (2), Er (8), gs (4), du (5 + NP)
 
-    The p and C_GAIN entries only when ``wide`` (parameter columns asked for); gs: scratch (4).
-    """
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def torque_gradient(y, p, c, du, gs):
+    """du[:4] = d u_H/d[theta (2), dtheta (2)] of the controller (eq. 4 for UVPDW); the rest of du zeroed; gs: scratch (4)."""
     SM.fill(du, 0.0)
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        du[4 + NP] = 1.0
-    elif c[L.C_KIND] == L.KIND_UVPDW:
+    if c[L.C_KIND] == L.KIND_UVPDW:
         th = y[TH1 : TH2 + 1]
         dth = y[W1 : W2 + 1]
         h = y[W1] - y[W2]
@@ -157,85 +158,143 @@ def torque_gradient(y, p, c, du, wide, gs):
             du[j] = G * gs[j] / h
         du[2] -= G * X / (h * h)
         du[3] += G * X / (h * h)
-        if wide:
-            gp = np.empty(NP)
-            K.com_x_dot_parameter_jacobian(th, dth, p, gp)
-            for k in range(NP):
-                du[4 + k] = G * gp[k] / h
-            du[4 + NP] = X / h
 
 
-def flow_jac(mode, t, y, p, c, F):
+@nb.njit(cache=True, nogil=True, inline="always")
+def torque_parameter_gradient(y, p, c, du):
+    """du[4:] = d u_H/d[p[:NP] (NP), C_GAIN] of the controller (the parameter columns)."""
+    if c[L.C_KIND] == L.KIND_TORQUE:
+        du[4 + NP] = 1.0
+    elif c[L.C_KIND] == L.KIND_UVPDW:
+        th = y[TH1 : TH2 + 1]
+        dth = y[W1 : W2 + 1]
+        h = y[W1] - y[W2]
+        gp = np.empty(NP)
+        K.com_x_dot_parameter_jacobian(th, dth, p, gp)
+        for k in range(NP):
+            du[4 + k] = c[L.C_GAIN] * gp[k] / h
+        du[4 + NP] = K.com_x_dot(th, dth, p) / h
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _rate_column(J, w, col, M, v0, v1):
+    """Column col of the rate rows of J: M^-1 [v0, v1] (v = S du - dr)."""
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    J[W1 * w + col] = (M[1, 1] * v0 - M[0, 1] * v1) / det
+    J[W2 * w + col] = (M[0, 0] * v1 - M[1, 0] * v0) / det
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def flow_state(y, p, c, F, S):
+    """f and the state columns of J (F = [f (4); J (4 rows of width w)], J zeroed first); 0 or the rhs code.
+
+    S (N_SCRATCH) is left holding M, ddtheta and du for flow_parameters.
+    """
     n = 4
     w = F.shape[0] // n - 1
-    S = np.empty(25 + NP)  # scratch: M (4), b (2), dd (2), Er (8), gs (4), du (5 + NP)
     M = S[:4].reshape((2, 2))
     code = accel_with(y, p, c, F[:n], M, S[4:6])
     if code != 0:
         return code
-    dy = F[:n]
     J = F[n:]
-    th = y[TH1 : TH2 + 1]
-    dth = y[W1 : W2 + 1]
-    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    i00, i01, i10, i11 = M[1, 1] / det, -M[0, 1] / det, -M[1, 0] / det, M[0, 0] / det
     dd = S[6:8]
-    dd[0], dd[1] = dy[W1], dy[W2]
+    dd[0], dd[1] = F[W1], F[W2]
     Er = S[8:16].reshape((2, 4))
-    K.eom_jacobian(th, dth, dd, p, Er)
+    K.eom_jacobian(y[TH1 : TH2 + 1], y[W1 : W2 + 1], dd, p, Er)
     du = S[20:]
-    torque_gradient(y, p, c, du, w > n, S[16:20])
+    torque_gradient(y, p, c, du, S[16:20])
     SM.fill(J, 0.0)
     J[TH1 * w + W1] = 1.0
     J[TH2 * w + W2] = 1.0
     for j in range(4):
-        v0 = du[j] - Er[0, j]
-        v1 = -du[j] - Er[1, j]
-        J[W1 * w + j] = i00 * v0 + i01 * v1
-        J[W2 * w + j] = i10 * v0 + i11 * v1
-    if w > n:
-        Ep = np.empty((2, NP))
-        K.eom_parameter_jacobian(th, dth, dd, p, Ep)
-        for k in range(NP):
-            v0 = du[4 + k] - Ep[0, k]
-            v1 = -du[4 + k] - Ep[1, k]
-            J[W1 * w + n + k] = i00 * v0 + i01 * v1
-            J[W2 * w + n + k] = i10 * v0 + i11 * v1
-        g = n + p.shape[0] + L.C_GAIN
-        J[W1 * w + g] = (i00 - i01) * du[4 + NP]
-        J[W2 * w + g] = (i10 - i11) * du[4 + NP]
+        _rate_column(J, w, j, M, du[j] - Er[0, j], -du[j] - Er[1, j])
     return 0
 
 
-def jump_jac(mode, t, y, p, c, G, D):
+@nb.njit(cache=True, nogil=True, inline="always")
+def flow_parameters(y, p, c, F, S):
+    """The parameter columns of J (width w > 4) after flow_state(y, p, c, F, S) returned 0."""
     n = 4
+    w = F.shape[0] // n - 1
+    J = F[n:]
+    M = S[:4].reshape((2, 2))
+    du = S[20:]
+    torque_parameter_gradient(y, p, c, du)
+    Ep = np.empty((2, NP))
+    K.eom_parameter_jacobian(y[TH1 : TH2 + 1], y[W1 : W2 + 1], S[6:8], p, Ep)
+    for k in range(NP):  # the impact parameters p[NP:] do not enter the flow
+        _rate_column(J, w, n + k, M, du[4 + k] - Ep[0, k], -du[4 + k] - Ep[1, k])
+    _rate_column(J, w, n + p.shape[0] + L.C_GAIN, M, du[4 + NP], -du[4 + NP])
+
+
+def flow_jac(mode, t, y, p, c, F):
+    """flow_jac of hybrid/layout.py, the state columns only (w = n; a wider F gets J all NaN)."""
+    code = flow_state(y, p, c, F, np.empty(N_SCRATCH))
+    if code == 0:
+        V.state_only_flow(F, 4)
+    return code
+
+
+def flow_jac_wide(mode, t, y, p, c, F):
+    """flow_jac of hybrid/layout.py with the parameter columns when F is wider than the state's."""
+    S = np.empty(N_SCRATCH)
+    code = flow_state(y, p, c, F, S)
+    if code == 0 and F.shape[0] > 4 * (4 + 1):
+        flow_parameters(y, p, c, F, S)
+    return code
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def jump_start(mode, y, p, G, D):
+    """G and D zeroed; then the entry reset's identity (returns True) or the guard's theta gradient (False)."""
     w = G.shape[0]
     SM.fill(G, 0.0)
     SM.fill(D, 0.0)
     if mode == L.ENTRY:
-        for i in range(n):
+        for i in range(4):
             D[i * w + i] = 1.0
-        return 0
-    th = y[TH1 : TH2 + 1].copy()
-    gg = np.empty(2 + NP)
-    K.heel_strike_guard_gradient(th, p, gg)
+        return True
+    gg = np.empty(2)
+    K.heel_strike_guard_gradient(y[TH1 : TH2 + 1].copy(), p, gg)
     G[TH1], G[TH2] = gg[0], gg[1]
-    _, _, Jh = two_link.heel_strike_jac(th, y[W1 : W2 + 1].copy(), p[NP:])
+    return False
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def heel_strike_rows(D, w, Jh):
+    """D's heel-strike rows from two_link's Jacobian Jh (the legs swap): the rates' rows, and Jh's energy row
+    and impact-parameter columns when Jh has them (heel_strike_jac_wide)."""
     D[TH1 * w + TH2] = 1.0
     D[TH2 * w + TH1] = 1.0
-    for r, row in ((W1, 0), (W2, 1), (n, 2)):
-        D[r * w + TH1], D[r * w + TH2] = Jh[row, 0], Jh[row, 1]
-        D[r * w + W1], D[r * w + W2] = Jh[row, 2], Jh[row, 3]
-        if w > n:
-            for k in range(NP):
-                D[r * w + n + NP + k] = Jh[row, 4 + k]
-    if w > n:
-        for k in range(NP):
-            G[n + k] = gg[2 + k]
+    two_link.place_rows(D, w, Jh, ((W1, 0), (W2, 1), (4, 2)), (TH1, TH2, W1, W2), 4 + NP)
+
+
+def jump_jac(mode, t, y, p, c, G, D):
+    """jump_jac of hybrid/layout.py, the state columns only (w = n); D's energy row NaN (all of D if w > n)."""
+    if not jump_start(mode, y, p, G, D):
+        _, _, Jh = two_link.heel_strike_jac(y[TH1 : TH2 + 1].copy(), y[W1 : W2 + 1].copy(), p[NP:])
+        heel_strike_rows(D, G.shape[0], Jh)
+    V.state_only_jump(G, D, 4)
+    return 0
+
+
+def jump_jac_wide(mode, t, y, p, c, G, D):
+    """jump_jac of hybrid/layout.py with the energy row, and the parameter columns when G is wider than the state."""
+    w = G.shape[0]
+    if jump_start(mode, y, p, G, D):
+        return 0
+    th = y[TH1 : TH2 + 1].copy()
+    _, _, Jh = two_link.heel_strike_jac_wide(th, y[W1 : W2 + 1].copy(), p[NP:])
+    heel_strike_rows(D, w, Jh)
+    if w > 4:
+        gp = np.empty(NP)
+        K.heel_strike_guard_parameter_gradient(th, p, gp)
+        SM.put(G, 4, gp)
     return 0
 
 
 def section_jac(x, y, p, F, S):
+    """section_jac of hybrid/layout.py (both variants: its parameter column, theta2 = 2 gamma - theta1, is a constant)."""
     n, d = 4, 3
     wf = F.shape[0] // n
     ws = S.shape[0] // d
@@ -291,6 +350,7 @@ MODEL = HybridModel(
     events=("heel_strike",),
     flow=(rhs, guard, check, reset, to_full, to_section, output),
     variational=(flow_jac, jump_jac, section_jac),
+    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac),
     n_section=3,
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + 0: "no_heel_strike",

@@ -57,7 +57,9 @@ from semifoot_gen.models._convex_flow import (  # noqa: F401  (the model's names
     BELOW_TOL, EV_ARMED, EV_HEEL, EV_ROLL, EV_TOE, HALF_PI, HEEL, NP, ROLLING, TH1, TH2, TOE, W1, W2,
     accel, contact_of, hip_torque, mode_of, strike_gap, switch_gap,
 )
-from semifoot_gen.models._convex_jac import flow_jac, jump_jac, section_jac
+from semifoot_gen.models._convex_jac import (
+    flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac, section_jac_wide,
+)
 from semifoot_gen.models.base import HybridModel
 from semifoot_gen.models.registry import register
 
@@ -176,5 +178,6 @@ MODEL = HybridModel(
     landmarks=INFO.landmarks,
     description="compass biped with general convex feet: offset arcs, variable curvature, finite soles",
     variational=(flow_jac, jump_jac, section_jac),
+    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac_wide),
 )
 register(MODEL)

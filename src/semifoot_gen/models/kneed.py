@@ -51,7 +51,7 @@ from semifoot_gen.kneed_params import KneedParams
 from semifoot_gen.models._kneed_flow import (  # noqa: F401  (hip_torque, accel: part of this model's API)
     FREE, LOCKED, NP, RESET_SINGULAR, TH1, TH2, TH3, W1, W2, W3, accel, hip_torque, next_free,
 )
-from semifoot_gen.models._kneed_jac import flow_jac, jump_jac, section_jac
+from semifoot_gen.models._kneed_jac import flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac
 from semifoot_gen.models.base import HybridModel, ModelOption
 from semifoot_gen.models.registry import register
 
@@ -186,6 +186,7 @@ MODEL = HybridModel(
     events=("knee_strike", "heel_strike"),
     flow=(rhs, guard, check, reset, to_full, to_section, output),
     variational=(flow_jac, jump_jac, section_jac),
+    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac),
     n_section=3,
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit",
