@@ -58,13 +58,15 @@ def _timed(task: str) -> tuple[str, float]:
 
 
 def compile_model(name: str) -> None:
-    """A model's compiled functions, its derivative functions and the kernels its metrics call."""
+    """A model's compiled functions, its derivative functions (state and parameter columns) and the kernels its metrics call."""
     from semifoot_gen.models import registry
 
     model = registry.model_named(name)
     model.funcs, model.output_func
     if model.variational:
         model.jac_funcs
+    if model.wide_variational:
+        model.wide_jac_funcs
     params = model.params_class()
     p = model.vector(params)
     model.landmark_values(np.zeros(model.n_dof), p)
