@@ -77,21 +77,21 @@ def _listing(d: Path) -> set[str]:
     return {p.name for p in d.iterdir() if p.is_file() and p.suffix in (".py", ".json")}
 
 
-def check(committed: Path = GENERATED_DIR) -> int:
-    with tempfile.TemporaryDirectory() as tmp:
-        fresh = Path(tmp)
-        write(fresh)
-        want, have = _listing(fresh), _listing(committed) if committed.is_dir() else set()
-        problems = []
-        for name in sorted(want - have):
-            problems.append(f"missing from generated/: {name}")
-        for name in sorted(have - want):
-            problems.append(f"not written by derive (stale or hand-made): generated/{name}")
-        for name in sorted(want & have):
-            a = (committed / name).read_text().splitlines(keepends=True)
-            b = (fresh / name).read_text().splitlines(keepends=True)
-            if a != b:
-                problems.append("".join(difflib.unified_diff(a, b, f"generated/{name} (committed)", f"generated/{name} (derived now)")))
+def compare(fresh: Path, committed: Path) -> list[str]:
+    """How committed differs from the derivation in fresh: missing and extra files, unified diffs."""
+    want, have = _listing(fresh), _listing(committed) if committed.is_dir() else set()
+    problems = [f"missing from generated/: {name}" for name in sorted(want - have)]
+    problems += [f"not written by derive (stale or hand-made): generated/{name}" for name in sorted(have - want)]
+    for name in sorted(want & have):
+        a = (committed / name).read_text().splitlines(keepends=True)
+        b = (fresh / name).read_text().splitlines(keepends=True)
+        if a != b:
+            problems.append("".join(difflib.unified_diff(a, b, f"generated/{name} (committed)", f"generated/{name} (derived now)")))
+    return problems
+
+
+def report(problems: list[str]) -> int:
+    """Print the differences and the fix (exit code 1), or that generated/ is current (0)."""
     if problems:
         print("generated/ is not what derive/ writes:\n", file=sys.stderr)
         print("\n".join(problems), file=sys.stderr)
@@ -99,6 +99,12 @@ def check(committed: Path = GENERATED_DIR) -> int:
         return 1
     print("generated/ is current with derive/")
     return 0
+
+
+def check(committed: Path = GENERATED_DIR) -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        write(Path(tmp))
+        return report(compare(Path(tmp), committed))
 
 
 def main(argv=None) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -119,11 +120,19 @@ def test_gait_one(tmp_path, capsys):
     assert meta["params"]["R"] == 0.3 and "UVPDW(phi=0.015" in meta["controller"]
 
 
-def test_derive_check(capsys):
+def test_derive_check(monkeypatch, tmp_path):
+    """`semifoot derive --check [--out DIR]` runs `python -m derive` in the source checkout with the same options.
+
+    (The derivation itself is checked against generated/ by tests/test_generated.py.)
+    """
     if cli.source_root() is None:
         pytest.skip("not a source checkout")
-    rc = cli.main(["derive", "--check"])
-    assert rc in (0, 1)  # 1 only if generated/ is stale, which test_generated reports
+    calls = []
+    monkeypatch.setattr(cli.subprocess, "call", lambda cmd, cwd: calls.append((cmd, cwd)) or 1)
+    assert cli.main(["derive", "--check"]) == 1  # its exit code is the derivation's
+    assert cli.main(["derive", "--out", str(tmp_path / "g")]) == 1
+    assert calls == [([sys.executable, "-m", "derive", "--check"], cli.source_root()),
+                     ([sys.executable, "-m", "derive", "--out", str((tmp_path / "g").resolve())], cli.source_root())]
 
 
 def test_derive_without_source(monkeypatch, capsys):
@@ -173,7 +182,6 @@ import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
 import io  # noqa: E402
 import subprocess  # noqa: E402
-import sys  # noqa: E402
 
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 

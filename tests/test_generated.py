@@ -20,23 +20,35 @@ def _run(*args, **kw):
     return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, **kw)
 
 
-def test_committed_kernels_are_current():
-    """`make check-generated`: a fresh derivation equals generated/ byte for byte."""
-    r = _run("-m", "derive", "--check")
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    """One derivation into a temporary folder (``python -m derive --out``), shared by the checks below."""
+    out = tmp_path_factory.mktemp("derived")
+    r = _run("-m", "derive", "--out", str(out))
     assert r.returncode == 0, r.stderr
+    return out
 
 
-def test_check_reports_diff_and_fix(tmp_path):
+def test_committed_kernels_are_current(fresh, capsys):
+    """`make check-generated`: a fresh derivation equals generated/ byte for byte."""
+    from derive.__main__ import compare, report
+
+    assert report(compare(fresh, ROOT / "generated")) == 0, capsys.readouterr().err
+
+
+def test_check_reports_diff_and_fix(fresh, tmp_path, capsys):
+    from derive.__main__ import compare, report
+
     stale = tmp_path / "generated"
     shutil.copytree(ROOT / "generated", stale, ignore=shutil.ignore_patterns("__pycache__"))
     text = (stale / "compass.py").read_text().replace("def energy(", "def energy_renamed(", 1)
     (stale / "compass.py").write_text(text)
     (stale / "extra.py").write_text("x = 1\n")
-    r = _run("-m", "derive", "--check", "--committed", str(stale))
-    assert r.returncode == 1
-    assert "-def energy_renamed(" in r.stderr and "+def energy(" in r.stderr
-    assert "not written by derive" in r.stderr and "extra.py" in r.stderr
-    assert "make derive" in r.stderr
+    assert report(compare(fresh, stale)) == 1
+    err = capsys.readouterr().err
+    assert "-def energy_renamed(" in err and "+def energy(" in err
+    assert "not written by derive" in err and "extra.py" in err
+    assert "make derive" in err
 
 
 def test_runtime_refuses_tampered_kernels(tmp_path):
