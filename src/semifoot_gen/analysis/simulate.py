@@ -26,9 +26,10 @@ class Events:
     impulse: np.ndarray  # (k, n_aux - 1) the model's impulses (heel-strike: lambda_I of eq. 13 [N s])
 
     def of(self, kind: str) -> "Events":
-        """The rows of one kind of event."""
+        """The rows of one kind of event (copies)."""
         sel = self.kind == kind
-        return Events(*(getattr(self, f.name)[sel] for f in dataclasses.fields(self)))
+        return Events(self.kind[sel], self.t[sel], self.step[sel], self.state_minus[sel], self.state_plus[sel],
+                      self.energy_change[sel], self.impulse[sel])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -119,9 +120,9 @@ def events_of(model, EV) -> Events:
                   EV[:, y0 + n : y0 + 2 * n].copy(), EV[:, y0 + 2 * n].copy(), EV[:, y0 + 2 * n + 1 :].copy())
 
 
-def heel_strikes(model, ev: Events) -> Impacts:
+def heel_strikes(model, hs: Events) -> Impacts:
+    """The heel-strike rows hs (``Events.of("heel_strike")``) as Impacts."""
     K = model.kernels
-    hs = ev.of("heel_strike")
     th = [K.X_THETA1, K.X_THETA2]
     w = [K.X_DTHETA1, K.X_DTHETA2]
     return Impacts(hs.t, hs.state_minus[:, th], hs.state_minus[:, w], hs.state_plus[:, w], hs.energy_change,
@@ -205,8 +206,9 @@ def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0
 def _trajectory(eng, status, k, T, Y, MS, EV, steps, t_max) -> Trajectory:
     model, params = eng.model, eng.params
     ev = events_of(model, EV)
-    imp = heel_strikes(model, ev)
-    off = frame_offsets(model, params, ev.of("heel_strike"))
+    hs = ev.of("heel_strike")
+    imp = heel_strikes(model, hs)
+    off = frame_offsets(model, params, hs)
     out = outputs(model.output_func, Y, MS, eng.p, eng.c)
     seg = MS[:, 1]
     E = out[:, L.OUT_E] + params.M * params.g * off[seg, 1]
