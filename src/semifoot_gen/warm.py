@@ -87,8 +87,7 @@ def compile_engine() -> None:
     rhs, guard, check, reset, to_full, to_section, output = stand_ins()
     x, y, p, c, opts = np.zeros(3), np.zeros(4), np.zeros(8), np.zeros(12), np.ones(5)
     flow = (rhs, guard, check, reset, to_full, to_section, *V.NULLS)
-    for scheme, jac_only in ((NW.EXACT, False), (NW.CENTRAL, True)):
-        NW.newton(*flow, x, p, c, opts, 4, 5, 1e-9, 2, 1e-6, int(scheme), 3, bool(jac_only))
+    NW.newton(*flow, x, p, c, opts, 4, 5, 1e-9, 2, 1e-6, int(NW.EXACT), 3, False)  # scheme and jac_only: run time
     NW.step_map_var(*flow, x, p, c, opts, 4, 5, 3)
     LP.walk(rhs, guard, check, reset, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, y, np.zeros((4, 0)), 0, p, c, 1, opts, 5,
             False)

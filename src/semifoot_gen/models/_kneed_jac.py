@@ -199,6 +199,13 @@ def knee_strike_jac(y, p, w, D):
     """D's state columns of the knee-strike's state rows at the pre-impact state y (D zeroed by the caller)."""
     q = p[:NP]
     th, dthm, dthp, M, ai = knee_strike_setup(y, q)
+    _knee_strike_state_columns(D, w, th, dthm, dthp, M, ai, q)
+    return 0
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _knee_strike_state_columns(D, w, th, dthm, dthp, M, ai, q):
+    """knee_strike_jac's columns from knee_strike_setup's values."""
     Kj = np.empty((2, 3))
     K.knee_strike_jacobian(th, dthm, dthp, q, Kj)
     D[TH1 * w + TH1] = 1.0
@@ -208,15 +215,14 @@ def knee_strike_jac(y, p, w, D):
     _ks_column(D, w, TH2, ai, Kj[0, 1] + Kj[0, 2], Kj[1, 1] + Kj[1, 2])
     for j in range(3):  # d/d dtheta^-: A^-1 S_k^T M
         _ks_column(D, w, W1 + j, ai, -M[0, j], -(M[1, j] + M[2, j]))
-    return 0
 
 
 @nb.njit(cache=True, nogil=True)
 def knee_strike_jac_wide(y, p, w, D):
     """knee_strike_jac with the energy change's row and, when w > N, the kneed parameters' columns."""
-    knee_strike_jac(y, p, w, D)
     q = p[:NP]
     th, dthm, dthp, M, ai = knee_strike_setup(y, q)
+    _knee_strike_state_columns(D, w, th, dthm, dthp, M, ai, q)
     Eg = np.empty(3 + NP)
     K.knee_strike_energy_gradient(th, dthm, dthp, q, Eg)
     D[N * w + TH1] = Eg[0]
