@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from bench_common import best_of, machine, table
-from semifoot_gen._kernels import compass as K
+from semifoot_gen.models.compass.kernels import K as K
 
 NR, NA = 2000, 5000  # the large grid: 10^7 points, 160 MB of output
 
@@ -191,7 +191,7 @@ def loop_ops():
     Each instruction on <W x double> counts W operations; the body handles
     `step` points (W lanes x the interleave), read from its induction step.
     """
-    from semifoot_gen.impact import sv_grid as SG
+    from semifoot_gen.models.compass import sv_grid as SG
 
     fresh = nb.njit(error_model="numpy")(SG.sv_tile.py_func)  # cached code cannot be inspected
     fresh(np.ones((SG.N_ENTRIES, K.N_BLOCK_COEFFS)), np.ones(8), np.empty(8), np.empty(8))
@@ -230,7 +230,7 @@ def rounds(p, R, alpha, repeat=7):
     previous / new.
     """
     from semifoot_gen import sv_sweep
-    from semifoot_gen.impact import sv_grid as SG
+    from semifoot_gen.models.compass import sv_grid as SG
 
     s1, s2 = np.empty((R.size, alpha.size)), np.empty((R.size, alpha.size))
     SG.sv_grid(R, alpha, p.vector(), s1, s2)

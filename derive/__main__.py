@@ -33,8 +33,11 @@ def derive_sources_hash() -> str:
 
 
 def model_scripts() -> list[str]:
-    """The model scripts derive/models/NAME.py, sorted: each writes generated/NAME.py."""
-    return sorted(p.stem for p in (DERIVE_DIR / "models").glob("*.py") if p.stem != "__init__")
+    """The model scripts, sorted: derive/models/NAME.py or a package derive/models/NAME/; each writes generated/NAME.py."""
+    here = DERIVE_DIR / "models"
+    files = [p.stem for p in here.glob("*.py") if p.stem != "__init__"]
+    packages = [p.parent.name for p in here.glob("*/__init__.py")]
+    return sorted(files + packages)
 
 
 def _modules() -> dict[str, str]:
@@ -46,7 +49,8 @@ def _modules() -> dict[str, str]:
     out = {}
     for name in model_scripts():
         mod = importlib.import_module(f"derive.models.{name}")
-        out[f"{name}.py"] = codegen.emit_module(f"derive/models/{name}.py", mod.TITLE, mod.kernels(), mod.layout())
+        where = f"derive/models/{name}" + ("/" if (DERIVE_DIR / "models" / name).is_dir() else ".py")
+        out[f"{name}.py"] = codegen.emit_module(where, mod.TITLE, mod.kernels(), mod.layout())
     return out
 
 

@@ -3,7 +3,7 @@
 Slope frame: the ground is inclined by gamma (downhill towards +X); T_DIR runs
 along it downhill, N_DIR is its outward normal.  Angles are from the true
 vertical, positive when a link's upper end is ahead (+X) of its lower end
-(PAPER-NOTES).
+(docs/paper-notes.md).
 """
 
 from __future__ import annotations

@@ -748,7 +748,7 @@ def swing_clearance(th, p):
       p: float64[8] = [mH, m, l, a, R, g, gamma, I]  (kg, kg, m, m, m, m/s^2, rad, kg m^2)
     Returns a float.
 
-    Zero on theta1 + theta2 = 2 gamma for R < l (derive/compass.py: swing_clearance).
+    Zero on theta1 + theta2 = 2 gamma for R < l (derive/models/compass.py: swing_clearance).
     """
     th1 = th[0]
     th2 = th[1]

@@ -8,7 +8,7 @@ import types
 import numpy as np
 
 from semifoot_gen import claims, outputs, printed
-from semifoot_gen.params import CompassParams
+from semifoot_gen.models.compass.params import CompassParams
 
 R5 = np.linspace(0.0, 1.0, 11)
 A5 = np.linspace(0.0, 0.6, 7)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from semifoot_gen import cli, outputs
-from semifoot_gen.params import CompassParams
+from semifoot_gen.models.compass.params import CompassParams
 
 
 def run(capsys, *argv):
@@ -185,7 +185,7 @@ import subprocess  # noqa: E402
 
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
-from semifoot_gen.kneed_params import KneedParams  # noqa: E402
+from semifoot_gen.models.kneed.params import KneedParams  # noqa: E402
 
 FIELDS = sorted({f.name for f in dataclasses.fields(CompassParams)} | {f.name for f in dataclasses.fields(KneedParams)})
 OPTIONS = ["--R", "--alpha", "--phi", "-p", "--params", "--model", "-o", "--out", "-q", "--quick", "--controller",

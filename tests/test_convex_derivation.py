@@ -10,9 +10,9 @@ from scipy.optimize import brentq, minimize_scalar
 
 import convex_reference as ref
 from semifoot_gen import CompassParams
-from semifoot_gen._kernels import compass as KC
-from semifoot_gen._kernels import convex as K
-from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen.models.compass.kernels import K as KC
+from semifoot_gen.models.convex.kernels import K as K
+from semifoot_gen.models.convex.params import ConvexFootParams
 from semifoot_gen.errors import ParameterError
 
 SHAPES = {

@@ -16,10 +16,10 @@ import pytest
 
 import convex_reference as ref
 from semifoot_gen import CompassParams, Passive, UVPDW, find_gait, heel_strike, impact_matrix, simulate
-from semifoot_gen._kernels import convex as K
-from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen.models.convex.kernels import K as K
+from semifoot_gen.models.convex.params import ConvexFootParams
 from semifoot_gen.errors import ParameterError
-from semifoot_gen.impact import convex as IC
+from semifoot_gen.models.convex import impact as IC
 from semifoot_gen.models.registry import model_of
 
 GAM = math.radians(3.0)

@@ -22,10 +22,10 @@ import numba as nb
 import numpy as np
 import pytest
 
-from semifoot_gen._kernels import convex as K
-from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen.models.convex.kernels import K as K
+from semifoot_gen.models.convex.params import ConvexFootParams
 from semifoot_gen.hybrid import layout as L
-from semifoot_gen.models import convex as CV
+from semifoot_gen.models.convex import model as CV
 from semifoot_gen.models.registry import model_named
 
 MODEL = model_named("convex")
@@ -357,7 +357,7 @@ def test_section_jac_degenerate():
     F, S = np.empty(N * (3 + p.size)), np.empty(3 * (N + p.size))
     for sjac in (SECTION_JAC, SECTION_JAC_S):
         assert sjac(x, y, p, F, S) == 1
-    assert nb.njit(cache=True)(MODEL.wide_variational[2])(x, y, p, F, S) == 1
+    assert nb.njit(cache=True)(MODEL.wide_variational.section_jac)(x, y, p, F, S) == 1
 
 
 # ---------------------------------------------------------------- the checker can fail; the cfuncs compile

@@ -2,9 +2,9 @@
 
 Reference values come from
 * an independent point-mass model written here in numpy (positions from the
-  conventions of PAPER-NOTES, velocities by complex-step differentiation),
+  conventions of docs/paper-notes.md, velocities by complex-step differentiation),
   giving T, V, E, M, angular momenta;
-* eq. (8) of the paper, with the factor g restored (PAPER-NOTES 5);
+* eq. (8) of the paper, with the factor g restored (docs/paper-notes.md, note 5);
 * the compass model (derive/compass.py, generated/compass.py), a separate
   derivation, for the knee-locked reduction;
 * closed forms worked out by hand in the docstrings (default parameters);
@@ -294,7 +294,7 @@ def test_locked_knee_reduces_to_compass_with_leg_inertia(p, seed):
     assert sg.energy(p, th, dth) == pytest.approx(sg.energy(c, th2, w), rel=1e-12, abs=1e-12 * sc * p.g)
     assert sg.com_x(p, th) == pytest.approx(sg.com_x(c, th2), rel=1e-12, abs=1e-12)
     assert sg.com_x_dot(p, th, dth) == pytest.approx(sg.com_x_dot(c, th2, w), rel=1e-12, abs=1e-12)
-    from semifoot_gen._kernels import compass as KC, kneed as KK
+    from semifoot_gen.models.compass.kernels import K as KC, kneed as KK
 
     assert KK.swing_clearance(th, p.vector()) == pytest.approx(KC.swing_clearance(th2, c.vector()), abs=1e-12)
     pk, pc = sg.points(p, th), sg.points(c, th2)
@@ -313,7 +313,7 @@ def test_points_and_clearance_match_independent_geometry():
         ref = np.array([P["c1"], P["hip"], P["knee"], P["c3"], P["p1"], P["p2"], P["p3"], P["c1"] + (p.l3 - p.R) * _unit(th[0])])
         np.testing.assert_allclose(got, ref, atol=1e-14)
         n = np.array([math.sin(p.gamma), math.cos(p.gamma)])
-        from semifoot_gen._kernels import kneed as KK
+        from semifoot_gen.models.kneed.kernels import K as KK
 
         assert KK.swing_clearance(th, p.vector()) == pytest.approx(n @ P["c3"] - p.R, abs=1e-14)
         # CoM from the masses
@@ -419,7 +419,7 @@ def lambdified():
 
 
 def test_generated_kernels_equal_lambdify(lambdified):
-    from semifoot_gen._kernels import kneed as KK
+    from semifoot_gen.models.kneed.kernels import K as KK
 
     for i, p in enumerate([KneedParams(), KneedParams(R=0.4, gamma=0.1, m2=2.0, m3=3.0, b2=0.1, b3=0.4, l2=0.45, l3=0.6)]):
         v = p.vector()

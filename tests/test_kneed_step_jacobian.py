@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from semifoot_gen import KneedParams
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K as K
 from semifoot_gen.analysis.gait import find_gait, solver
 from semifoot_gen.controllers import UVPDW, ConstantTorque, Passive
 from semifoot_gen.hybrid import layout as L

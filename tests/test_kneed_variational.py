@@ -20,14 +20,15 @@ import numpy as np
 import pytest
 
 from semifoot_gen import KneedParams
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K as K
 from semifoot_gen.analysis.engine import prepare
 from semifoot_gen.controllers import UVPDW, ConstantTorque, Passive
 from semifoot_gen.hybrid import layout as L
-from semifoot_gen.models import kneed as KM
+from semifoot_gen.models.kneed import model as KM
 
 MODEL = KM.MODEL
-RHS, GUARD, RESET, TO_FULL, TO_SECTION = (MODEL.flow[i] for i in (0, 1, 3, 4, 5))
+F = MODEL.flow
+RHS, GUARD, RESET, TO_FULL, TO_SECTION = F.rhs, F.guard, F.reset, F.to_full, F.to_section
 FLOW_JAC, JUMP_JAC, SECTION_JAC = MODEL.wide_variational
 FLOW_JAC_S, JUMP_JAC_S, SECTION_JAC_S = MODEL.variational
 N, NP = MODEL.n_state, K.N_PARAMS

@@ -19,8 +19,8 @@ import pytest
 
 from semifoot_gen import _cache, _checks, cli, outputs
 from semifoot_gen.errors import InputError, OutputError, ParameterError
-from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.params import CompassParams
+from semifoot_gen.models.kneed.params import KneedParams
+from semifoot_gen.models.compass.params import CompassParams
 
 PY = sys.executable
 SRC = Path(outputs.__file__).resolve().parent

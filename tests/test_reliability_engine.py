@@ -24,8 +24,8 @@ from semifoot_gen.analysis.speed import speed_decomposition
 from semifoot_gen.controllers import UVPDW, Passive
 from semifoot_gen.errors import CapabilityError, InputError, ParameterError
 from semifoot_gen.impact import heel_strike, impact_matrix, knee_strike, sv_sweep
-from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.params import CompassParams
+from semifoot_gen.models.kneed.params import KneedParams
+from semifoot_gen.models.compass.params import CompassParams
 
 PROJECT = (InputError, ParameterError, CapabilityError)
 P = CompassParams(R=0.3)

@@ -10,8 +10,8 @@ from hypothesis import given, strategies as st
 
 from conftest import compass_params
 from semifoot_gen import impact_singular_values, sv_sweep
-from semifoot_gen._kernels import compass as K
-from semifoot_gen.impact import sv_grid as SG
+from semifoot_gen.models.compass.kernels import K as K
+from semifoot_gen.models.compass import sv_grid as SG
 
 
 def grid(p, seed):

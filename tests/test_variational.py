@@ -50,7 +50,7 @@ def _jump_state(model, eng, rng, mode):
 
     A model's reset may refuse some states (the kneed knee-strike refuses a swing sole below the ground).
     """
-    reset, n = model.flow[3], model.n_state
+    reset, n = model.flow.reset, model.n_state
     yn, aux = np.empty(n), np.zeros(model.n_aux)
     for _ in range(200):
         y = _state(model, eng, rng)
@@ -110,7 +110,7 @@ def test_flow_jacobian(model, ctrl):
     rng = np.random.default_rng(1)
     P, C = CONTROLLERS[ctrl](model.params_class())
     eng = prepare(P, C)
-    rhs, fjac, fjac_s = model.flow[0], model.wide_variational[0], model.variational[0]
+    rhs, fjac, fjac_s = model.flow.rhs, model.wide_variational.flow_jac, model.variational.flow_jac
     n, npz = model.n_state, eng.p.size
     for mode in range(len(model.modes)):
         y = _state(model, eng, rng)
@@ -145,7 +145,7 @@ def test_jump_jacobian(model, ctrl):
     rng = np.random.default_rng(2)
     P, C = CONTROLLERS[ctrl](model.params_class())
     eng = prepare(P, C)
-    guard, reset, jjac, jjac_s = model.flow[1], model.flow[3], model.wide_variational[1], model.variational[1]
+    guard, reset, jjac, jjac_s = model.flow.guard, model.flow.reset, model.wide_variational.jump_jac, model.variational.jump_jac
     n, npz, nc = model.n_state, eng.p.size, eng.c.size
     w = n + npz + nc
     for mode in range(len(model.modes)):
@@ -185,7 +185,7 @@ def test_section_jacobian(model):
     rng = np.random.default_rng(3)
     P, C = CONTROLLERS["passive"](model.params_class())
     eng = prepare(P, C)
-    to_full, to_section, sjac, sjac_s = model.flow[4], model.flow[5], model.wide_variational[2], model.variational[2]
+    to_full, to_section, sjac, sjac_s = model.flow.to_full, model.flow.to_section, model.wide_variational.section_jac, model.variational.section_jac
     n, d, npz = model.n_state, model.n_section, eng.p.size
     x = np.asarray(model.guesses(eng.params, eng.controller)[0], float) + rng.normal(scale=0.01, size=d)
     y = model.full_state(x, eng.p)

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from semifoot_gen import CompassParams
-from semifoot_gen._kernels import compass as K
+from semifoot_gen.models.compass.kernels import K as K
 from semifoot_gen.controllers import UVPDW, Passive
 from semifoot_gen.errors import InputError, ParameterError
 from semifoot_gen.errors import WalkingError

@@ -62,9 +62,9 @@ class L(ev.Listener):
     def on_end(self, e): pass
 ev.register("numba:compile", L())
 from semifoot_gen import CompassParams, UVPDW, find_gait
-from semifoot_gen.models import compass
+from semifoot_gen.models.compass import model as compass
 g = find_gait(CompassParams(R=0.3), UVPDW(phi=0.02))
-f = compass.MODEL.funcs + (compass.MODEL.output_func,) + compass.MODEL.jac_funcs
+f = tuple(compass.MODEL.funcs) + (compass.MODEL.output_func,) + tuple(compass.MODEL.jac_funcs)
 print(json.dumps(dict(converged=bool(g.converged), compiled=compiled, loaded=[c.cache_hits for c in f])))
 """
 

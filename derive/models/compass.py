@@ -1,7 +1,7 @@
 """Compass-like biped with semicircular feet (Asano & Luo, Fig. 1) and its heel-strike.
 
 Everything is derived from positions of point masses; nothing is copied from
-the paper's printed matrices.  Conventions (PAPER-NOTES): angles from the true
+the paper's printed matrices.  Conventions (docs/paper-notes.md): angles from the true
 vertical, positive when the hip is ahead of the leg's lower end; theta1 is the
 stance leg.  The ground is inclined by gamma (downhill towards +X); the stance
 foot centre rolls along the slope without slip.
@@ -154,12 +154,6 @@ def nullspace_N(Mpre, A, B):
 
 
 LEVEL_IMPACT = {gamma: 0, th1: alpha, th2: -alpha}  # eq. (19) on level ground
-
-
-def level_impact_N():
-    """N(alpha) of eq. (20) on level ground, by the null-space route."""
-    Mbar, H, Hp = (X.subs(LEVEL_IMPACT) for X in (extended_mass_matrix(), pre_impact_map(), post_impact_basis()))
-    return nullspace_N(*impact_blocks(Mbar, H, Hp))
 
 
 BLOCK_DEGREE = 2  # the impact blocks are quadratic in cos(alpha) (checked by block_coefficients)
@@ -374,7 +368,7 @@ def kernels():
             "Height [m] of the swing foot circle's lowest point over the slope; heel-strike where it is 0.",
             [th, p],
             swing_clearance(),
-            notes=["Zero on theta1 + theta2 = 2 gamma for R < l (derive/compass.py: swing_clearance)."],
+            notes=["Zero on theta1 + theta2 = 2 gamma for R < l (derive/models/compass.py: swing_clearance)."],
         ),
         Kernel("ext_mass_matrix", "M-bar(q) of eq. (10) at leg angles th (6 x 6) [kg, kg m, kg m^2].", [th, p], Mbar),
         Kernel("impact_jacobian", "J_I(q) of eq. (28), generalised to the slope (4 x 6).", [th, p], J),

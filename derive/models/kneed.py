@@ -7,7 +7,7 @@ the swing shank (length l3, mass m3 at b3 from the knee), hip mass m_H.  Each
 shank carries a semicircular foot of radius R centred on the shank at R from
 its lower end; the stance foot rolls on the slope without slip.
 
-Conventions as in derive/compass.py (PAPER-NOTES): angles from the true
+Conventions as in derive/models/compass.py (docs/paper-notes.md): angles from the true
 vertical, positive when the upper end of a link is ahead (+X) of its lower
 end; theta = [th1 stance leg, th2 swing thigh, th3 swing shank]; the ground
 is inclined by gamma, downhill towards +X.  Everything is derived from
@@ -16,7 +16,7 @@ point-mass positions; nothing is copied from the paper's printed eq. (8).
 Thigh and shank are point masses (eq. 8).  The stance leg's I1 exists so that
 the stance leg can equal the locked swing leg: with m1 = m2 + m3, a1 its
 centre of mass and I1 = m2 m3 / (m2 + m3) (l2 - b2 + b3)^2, the model with
-th3 = th2 is the compass model of derive/compass.py with m = m1, l = l1,
+th3 = th2 is the compass model of derive/models/compass.py with m = m1, l = l1,
 a = a1, I = I1 (tests check it).
 """
 
@@ -91,17 +91,6 @@ def lagrangian_terms():
     return dict(M=M, C_dth=C_dth, g=grav, E=E, V=V, Xg=Xg, Zg=Zg, dXg=dXg, points=P)
 
 
-def flat_foot_gravity_eq8():
-    """The flat-foot part of eq. (8) with the factor g restored (PAPER-NOTES 5), level ground."""
-    return g * sp.Matrix(
-        [
-            -(mH * l1 + m1 * a1 + m2 * l1 + m3 * l1) * sp.sin(th1),
-            (m2 * b2 + m3 * l2) * sp.sin(th2),
-            m3 * b3 * sp.sin(th3),
-        ]
-    )
-
-
 def swing_clearance():
     """Height [m] of the lowest point of the swing foot circle over the slope line.
 
@@ -115,11 +104,6 @@ def swing_clearance():
 
 # ---------------------------------------------------------------- knee-strike
 KNEE_LOCK = sp.Matrix([[1, 0], [0, 1], [0, 1]])  # dtheta = KNEE_LOCK [dth1, dth2] with th3 = th2
-
-
-def knee_constraint_jacobian():
-    """J_k with J_k dtheta = dth3 - dth2: the locked knee's velocity constraint."""
-    return sp.Matrix([[0, -1, 1]])
 
 
 def knee_strike_blocks(M):

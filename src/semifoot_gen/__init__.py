@@ -10,22 +10,21 @@ use of a kernel-backed name then raises KernelManifestError with the fix.
 """
 
 from importlib import import_module
+from importlib.util import find_spec
 
 __version__ = "0.1.0"
 
 _EXPORTS = {
     "semifoot_gen.errors": ["CapabilityError", "InputError", "InputTypeError", "KernelManifestError", "ParameterError",
                             "WalkingError"],
-    "semifoot_gen.params": ["CompassParams"],
-    "semifoot_gen.kneed_params": ["KneedParams"],
-    "semifoot_gen.convex_params": ["ConvexFootParams"],
     "semifoot_gen.shape": ["shape_sweep"],
     "semifoot_gen.optimise": ["FootOptimum", "optimise_foot"],
-    "semifoot_gen.models.registry": ["model_of", "models"],
+    "semifoot_gen.models.registry": ["model_of", "model_named", "models"],
+    "semifoot_gen.models.params_base": ["Params"],
     "semifoot_gen.dynamics": [
         "acceleration", "bias", "com_x", "com_x_dot", "contact_force", "energy", "gravity", "mass_matrix", "points",
     ],
-    "semifoot_gen.impact": ["HeelStrike", "KneeStrike", "heel_strike", "impact_matrix", "impact_singular_values",
+    "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values",
                             "knee_strike", "sv_sweep"],
     "semifoot_gen.controllers": ["UVPDW", "Passive"],
     "semifoot_gen.analysis.simulate": ["Events", "Impacts", "Trajectory", "simulate"],
@@ -39,18 +38,25 @@ _EXPORTS = {
     "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
-__all__ = sorted(_WHERE)
+
+
+def _model_exports() -> dict:
+    """What the registered models add: each parameter class and the model's own exports (models/registry.py)."""
+    return import_module("semifoot_gen.models.registry").exports()
 
 
 def __getattr__(name):
-    try:
-        module = _WHERE[name]
-    except KeyError:
-        raise AttributeError(f"module 'semifoot_gen' has no attribute {name!r}") from None
-    value = getattr(import_module(module), name)
+    if name == "__all__":  # computed on demand: it loads every model
+        return sorted(set(_WHERE) | set(_model_exports()))
+    if name in _WHERE:
+        value = getattr(import_module(_WHERE[name]), name)
+    elif not name.startswith("_") and find_spec(f"{__name__}.{name}") is None and name in (models := _model_exports()):
+        value = models[name]
+    else:
+        raise AttributeError(f"module 'semifoot_gen' has no attribute {name!r}")
     globals()[name] = value
     return value
 
 
 def __dir__():
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(globals()) | set(_WHERE) | set(_model_exports()))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from importlib import import_module
 from pathlib import Path
 
 from semifoot_gen import _cache
@@ -59,8 +60,13 @@ GENERATED_DIR = Path(_generated_pkg.__file__).resolve().parent
 MANIFEST = check_manifest(GENERATED_DIR)
 _cache.refresh(Path(__file__).resolve().parent, GENERATED_DIR)
 
-from semifoot_gen.generated import compass  # noqa: E402  (only after the check)
-from semifoot_gen.generated import convex  # noqa: E402
-from semifoot_gen.generated import kneed  # noqa: E402
 
-__all__ = ["compass", "convex", "kneed", "MANIFEST", "GENERATED_DIR", "check_manifest"]
+
+def load(name: str):
+    """The generated kernel module generated/NAME.py (checked against the manifest at import of this module)."""
+    if f"{name}.py" not in MANIFEST["files"]:
+        raise KernelManifestError(f"generated/{name}.py is not in the kernel manifest (no derive/models/{name} script?); {FIX}")
+    return import_module(f"{_generated_pkg.__name__}.{name}")
+
+
+__all__ = ["MANIFEST", "GENERATED_DIR", "check_manifest", "load"]

@@ -18,6 +18,7 @@ import numpy as np
 
 from semifoot_gen import _checks
 from semifoot_gen.errors import InputError, ParameterError
+from semifoot_gen.models.registry import model_named
 
 PROG = "semifoot"
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -158,7 +159,8 @@ def build_params(model: str, toml_path=None, sets=(), fixed=(), swept=None, note
         values, problems = toml_values(read_toml(toml_path), str(toml_path))
     flags, flag_problems = flag_values(sets)
     values.update(flags)
-    aliases = getattr(cls, "ALIASES", {})  # e.g. the convex model's R = rho0
+    foot = model_named(model).foot_field
+    aliases = {"R": foot} if foot not in (None, "R") else {}  # --R / -p R= name the model's foot size (convex: rho0)
     values = {aliases.get(k, k): v for k, v in values.items()}
     fixed = tuple(aliases.get(k, k) for k in fixed)
     swept = {aliases.get(k, k): v for k, v in (swept or {}).items()}
@@ -253,3 +255,13 @@ def output_dir_problems(path: Path, option="--out") -> list[str]:
 
 def note(text: str) -> None:
     print(f"{PROG}: note: {text}", file=sys.stderr)
+
+
+def add_model_arg(ap, models=None):
+    """--model with the registered models (or the given subset) as its choices and help."""
+    from semifoot_gen.models import registry
+
+    names = registry.names() if models is None else tuple(models)
+    default = registry.default_name() if registry.default_name() in names else names[0]
+    about = "; ".join(f"{m.name}: {m.description}" for m in registry.models() if m.name in names)
+    ap.add_argument("--model", choices=names, default=default, help=f"the walker ({about}); default {default}")

@@ -1,6 +1,6 @@
 """`semifoot atlas` and `semifoot atlas-plot` (registered into the main parser by cli.build_parser).
 
-    semifoot atlas --axis R=0:0.9:10 --axis phi=0.005:0.03:6 --store atlas.zarr [--model compass|kneed]
+    semifoot atlas --axis R=0:0.9:10 --axis phi=0.005:0.03:6 --store atlas.zarr [--model NAME]
                    [-p NAME=VALUE ...] [--controller uvpdw|passive] [--phi RAD] [--chunk N]
                    [--workers N | --scheduler ADDR] [-q]
     semifoot atlas-plot --store atlas.zarr --x phi --y R [--sel NAME=VALUE ...] --out atlas.png
@@ -20,10 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import InputError
+from semifoot_gen.cli_args import add_model_arg
 
 EPILOG = """\
-axes: any field of the model's parameters (compass: m_H m l a R g gamma I; kneed: m_H m2 m3 l2 l3 b2 b3
-R g gamma) or of the controller (uvpdw: phi), 1 to 4 of them, each NAME=START:STOP:NUM (inclusive)
+axes: any field of the model's parameters ({fields}) or of the controller (uvpdw: phi), 1 to 4 of them,
+each NAME=START:STOP:NUM (inclusive)
 or NAME=V1,V2,...; the first varies slowest, the last is followed by continuation.
 units: lengths m, masses kg, angles rad, g m/s^2, I kg m^2; outputs: period s, speed m/s, loss J.
 The store is a Zarr directory (xarray.open_zarr reads it); interrupt at any time and rerun to resume.
@@ -31,9 +32,16 @@ The store is a Zarr directory (xarray.open_zarr reads it); interrupt at any time
 
 
 def _models() -> dict:
-    from semifoot_gen import CompassParams, KneedParams
+    from semifoot_gen.models.registry import models
 
-    return {"compass": CompassParams, "kneed": KneedParams}
+    return {m.name: m.params_class for m in models()}
+
+
+def _epilog() -> str:
+    from semifoot_gen.models.registry import models
+
+    fields = "; ".join(f"{m.name}: {' '.join(f.name for f in dataclasses.fields(m.params_class))}" for m in models())
+    return EPILOG.format(fields=fields)
 
 
 def parse_axis(text: str):
@@ -125,12 +133,12 @@ def register(sub) -> None:
     p = sub.add_parser("atlas", help="gait atlas over 1-4 parameter axes into a resumable Zarr store (Dask)",
                        description="Gaits (state, period, speed, alpha, loss, multipliers, stability) or the reason "
                        "there is none, on a grid of 1-4 parameter axes, in chunks on a Dask cluster (default: one "
-                       "worker process per core), written to a Zarr store; rerun to resume.", epilog=EPILOG,
+                       "worker process per core), written to a Zarr store; rerun to resume.", epilog=_epilog(),
                        formatter_class=fmt)
     p.add_argument("--axis", metavar="NAME=RANGE", action="append", default=[], required=True,
                    help="an axis, e.g. R=0:0.9:10 or phi=0.01,0.02 (repeatable, 1-4, slowest first)")
     p.add_argument("--store", type=Path, required=True, help="the Zarr store directory (created, or resumed)")
-    p.add_argument("--model", default="compass", help="compass or kneed; default compass")
+    add_model_arg(p)
     p.add_argument("-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
                    help="set one fixed parameter, e.g. -p m_H=12 (repeatable)")
     p.add_argument("--controller", choices=("uvpdw", "passive"), default="uvpdw", help="default uvpdw")

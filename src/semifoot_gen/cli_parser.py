@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from semifoot_gen.cli_args import EXIT_CODES, PROG, UNITS, Parser
+from semifoot_gen.cli_args import EXIT_CODES, PROG, UNITS, Parser, add_model_arg
 
 
-def _add_param_args(ap):
-    ap.add_argument("--model", default="compass", help="a registered model: compass (Fig. 1), kneed (Fig. 2), convex; default compass")
+def _add_param_args(ap, models=None):
+    add_model_arg(ap, models)
     ap.add_argument("--params", metavar="FILE.toml", type=Path, help="parameters from a TOML file (see units below)")
     ap.add_argument(
         "-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
@@ -22,10 +22,12 @@ def _add_compute(sub, fmt, cmds):
                        description="sigma1, sigma2 [kg m^2] of the heel-strike matrix N(alpha) of eq. (20) on a grid of foot "
                        "radius R [m] x half inter-leg angle alpha [rad]; Delta E_hs = -1/2 dtheta^T N dtheta.",
                        epilog=UNITS, formatter_class=fmt)
-    _add_param_args(p)
-    p.add_argument("--R", metavar="RANGE", help="foot radii [m], within [0, l] (kneed: [0, l3]); default 0:l:101")
+    from semifoot_gen.models import registry
+
+    _add_param_args(p, registry.with_capability("sv_sweep"))
+    p.add_argument("--R", metavar="RANGE", help="foot sizes [m] (the model's foot field: R, or rho0), within the model's range; default 0 to its largest, 101 values")
     p.add_argument("--axis", metavar="NAME=RANGE", action="append", default=[],
-                   help="sweep any parameter instead of R, e.g. --axis e=-0.1:0.1:21 (convex); one or two (then --alpha is one angle)")
+                   help="sweep any parameter instead of R, e.g. --axis e=-0.1:0.1:21 (a foot-shape field); one or two (then --alpha is one angle)")
     p.add_argument("--alpha", metavar="RANGE", default="0:0.6:61", help="half inter-leg angles [rad], within [0, pi/2); default 0:0.6:61")
     p.add_argument("-o", "--out", type=Path, required=True, help="output file, .npz (arrays) or .csv (long table)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
@@ -47,8 +49,8 @@ def _add_compute(sub, fmt, cmds):
                        "phi [rad]: gait exists, max |Floquet multiplier|, speed [m/s], |Delta E_hs| per step [J].",
                        epilog=UNITS, formatter_class=fmt)
     _add_param_args(p)
-    p.add_argument("--R", metavar="RANGE", help="foot radii [m]; default 10 radii from 0 to 0.9 x the model's largest R "
-                   "(compass: 0:0.9:10 for l = 1 m; kneed: 0:0.45:10)")
+    p.add_argument("--R", metavar="RANGE", help="foot sizes [m] (the model's foot field); default 10 values from 0 to "
+                   "0.9 x the model's largest (0:0.9:10 for a leg of 1 m)")
     p.add_argument("--phi", metavar="RANGE", default="0.005:0.03:6", help="virtual slopes [rad], in (0, pi/4); default 0.005:0.03:6")
     p.add_argument("-o", "--out", type=Path, required=True, help="output .npz")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

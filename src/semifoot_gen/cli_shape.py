@@ -91,14 +91,14 @@ def _bounds(texts, problems) -> dict:
 def cmd_optimise_foot(args) -> int:
     from semifoot_gen import outputs
     from semifoot_gen.errors import InputError, ParameterError
-    from semifoot_gen.figures.sole import plot_soles
+    from semifoot_gen.models.registry import model_named
     from semifoot_gen.optimise import optimise_foot
 
     problems = A.output_dir_problems(args.out)
     bounds = _bounds(args.vary or ["e=-0.1:0.1"], problems)
     params = None
     try:
-        params = A.build_params("convex", args.params, args.sets)
+        params = A.build_params(args.model, args.params, args.sets)
     except (CLIError, ParameterError) as exc:
         problems.append(str(exc))
     A.fail_if(problems)
@@ -114,7 +114,7 @@ def cmd_optimise_foot(args) -> int:
               "settings": opt.settings, "bounds": {k: list(v) for k, v in bounds.items()}}
     meta = outputs.provenance(params, kind="optimise_foot")
     path = outputs.save_json(out / "optimum.json", report, meta)
-    figs = plot_soles([("paper (e = 0, rho0 = R)", opt.paper_params), (f"optimal ({opt.objective})", opt.params)],
+    figs = model_named(args.model).capability("foot_shape").plot([("paper (e = 0, rho0 = R)", opt.paper_params), (f"optimal ({opt.objective})", opt.params)],
                       out / "optimal_sole", title=f"{opt.objective}: {opt.value:.6g} vs paper {opt.paper_value:.6g}")
     if not args.quiet:
         shape = ", ".join(f"{k}={v:.6g}" for k, v in opt.x.items())
@@ -125,18 +125,21 @@ def cmd_optimise_foot(args) -> int:
 
 def register(sub) -> None:
     """Add `optimise-foot` to the `semifoot` subparsers ``sub``."""
-    p = sub.add_parser("optimise-foot", help="search the convex foot family for the best foot (scipy differential evolution)",
+    p = sub.add_parser("optimise-foot", help="search a foot family (a model with a foot shape) for the best foot (scipy differential evolution)",
                        description="Searches e [m], rho0 [m], rho1 [m/rad], rho2 [m/rad^2], psi_toe [rad] within bounds "
                        "for the smallest sigma1 of N at --alpha (sigma1), the least heel-strike loss per metre (loss) "
                        "or highest speed (speed) of the UVPDW gait at --phi, or the widest range of slopes with a "
                        "stable passive gait (slope-range).  Writes optimum.json and optimal_sole.png/.pdf.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    from semifoot_gen.models import registry
+
+    A.add_model_arg(p, registry.with_capability("foot_shape"))
     p.add_argument("--objective", choices=tuple(OBJ_NAMES), default="sigma1", help="default sigma1")
     p.add_argument("--vary", metavar="NAME=LO:HI", action="append", default=[],
                    help="a shape field and its bounds (repeatable; default e=-0.1:0.1)")
     p.add_argument("--params", metavar="FILE.toml", type=Path, help="fixed parameters from a TOML file")
     p.add_argument("-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
-                   help="set one fixed parameter of the convex model (default rho0=0 point feet: give -p rho0=0.4)")
+                   help="set one fixed parameter of the model (its defaults otherwise: the convex feet start as point feet, give -p rho0=0.4)")
     p.add_argument("--alpha", type=float, default=0.2, help="half inter-leg angle for sigma1 [rad]; default 0.2")
     p.add_argument("--phi", type=float, default=0.01, help="UVPDW virtual slope [rad]; default 0.01")
     p.add_argument("--maxiter", type=int, default=6, help="differential evolution generations; default 6")

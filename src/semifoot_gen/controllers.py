@@ -16,7 +16,7 @@ import numpy as np
 
 from semifoot_gen.errors import InputTypeError, ParameterError
 from semifoot_gen.hybrid import layout as L
-from semifoot_gen.params import validate
+from semifoot_gen.models.params_base import validate
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Foot-shape optimisation over the convex family: any subset of e, rho0, rho1, rho2, psi_toe.
+"""Foot-shape optimisation over a model's foot family (its ``foot_shape``; convex: e, rho0, rho1, rho2, psi_toe).
 
     from semifoot_gen import ConvexFootParams, optimise_foot
     opt = optimise_foot("sigma1", ConvexFootParams(rho0=0.4), bounds={"e": (-0.1, 0.1)}, alpha=0.2)
@@ -33,7 +33,6 @@ import numpy as np
 from semifoot_gen.errors import InputError, ParameterError
 
 OBJECTIVES = ("sigma1", "loss_per_metre", "speed", "slope_range")
-SHAPE_FIELDS = ("e", "rho0", "rho1", "rho2", "psi_toe")
 MAXIMISED = ("speed", "slope_range")
 PENALTY = 1e6  # objective value of a failed gait (minimisation sign)
 
@@ -53,13 +52,13 @@ class FootOptimum:
     settings: dict  # alpha, phi, gammas, maxiter, popsize, seed
 
 
-def _bounds_problems(params, bounds) -> list[str]:
+def _bounds_problems(params, bounds, fields) -> list[str]:
     problems = []
     if not isinstance(bounds, dict) or not bounds:
-        return [f"bounds must be a non-empty dict {{field: (lo, hi)}} over {', '.join(SHAPE_FIELDS)}; got {bounds!r}"]
+        return [f"bounds must be a non-empty dict {{field: (lo, hi)}} over {', '.join(fields)}; got {bounds!r}"]
     for name, b in bounds.items():
-        if name not in SHAPE_FIELDS:
-            problems.append(f"cannot vary {name!r} (shape fields: {', '.join(SHAPE_FIELDS)})")
+        if name not in fields:
+            problems.append(f"cannot vary {name!r} (shape fields: {', '.join(fields)})")
             continue
         try:
             lo, hi = (float(v) for v in b)
@@ -159,21 +158,32 @@ class _Evaluator:
         return float(self.gammas[idx[-1]] - self.gammas[idx[0]]), None
 
 
-def _model_name(params):
-    from semifoot_gen.models.registry import model_of
+def foot_shape(params) -> tuple:
+    """(the FootShape of the params' model, problems); params None: the first registered model with one."""
+    from semifoot_gen.models import registry
 
+    if params is None:
+        names = registry.with_capability("foot_shape")
+        if not names:
+            return None, ["no registered model has a foot shape to search"]
+        return registry.model_named(names[0]).capability("foot_shape"), []
     try:
-        return model_of(params).name
-    except TypeError:
-        return None
+        model = registry.model_of(params)
+    except TypeError as exc:
+        return None, [str(exc)]
+    if "foot_shape" not in model.capabilities:
+        have = ", ".join(registry.with_capability("foot_shape")) or "none"
+        return None, [f"optimise_foot searches a foot shape: the {model.name} model has none (models with one: {have})"]
+    return model.capability("foot_shape"), []
 
 
 def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.2, phi: float = 0.01,
                   gammas=None, maxiter: int = 6, popsize: int = 5, seed: int = 0, gradient_polish: bool = True,
                   **find_kw) -> FootOptimum:
-    """Search the convex family for the best foot under ``objective`` (see the module docstring).
+    """Search a model's foot family for the best foot under ``objective`` (see the module docstring).
 
-    params: ConvexFootParams (default Table I with rho0 = 0.4 m); bounds: {field: (lo, hi)}
+    params: the parameters of a model with a foot shape (default: that model's own start, for the convex
+    feet Table I with rho0 = 0.4 m); bounds: {field: (lo, hi)}
     over e [m], rho0 [m], rho1 [m/rad], rho2 [m/rad^2], psi_toe [rad] (default e in
     [-0.1, 0.1] m); alpha [rad] for sigma1; phi [rad] for the UVPDW objectives;
     gammas [rad] the slope grid of slope_range (default 0.5 to 8 degrees, 8 points).
@@ -181,14 +191,13 @@ def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.
     """
     from scipy.optimize import differential_evolution
 
-    from semifoot_gen.convex_params import ConvexFootParams
-
-    params = ConvexFootParams(rho0=0.4) if params is None else params
+    shape, problems = foot_shape(params)
+    params = shape.default_params() if params is None and shape is not None else params
     bounds = {"e": (-0.1, 0.1)} if bounds is None else bounds
-    problems = [] if objective in OBJECTIVES else [f"objective {objective!r} is not one of {', '.join(OBJECTIVES)}"]
-    if _model_name(params) != "convex":
-        problems.append(f"optimise_foot searches the convex family: params must be ConvexFootParams, got {type(params).__name__}")
-    problems += _bounds_problems(params, bounds)
+    if objective not in OBJECTIVES:
+        problems.append(f"objective {objective!r} is not one of {', '.join(OBJECTIVES)}")
+    if shape is not None:
+        problems += _bounds_problems(params, bounds, shape.fields)
     if not (0.0 < alpha < math.pi / 2):
         problems.append(f"alpha={alpha} must lie in (0, pi/2) rad")
     if not (0.0 < phi < math.pi / 4):
@@ -207,7 +216,7 @@ def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.
         res = _polish(ev, res, [tuple(map(float, bounds[n])) for n in names])
     x = ev.shape(res.x)
     best = params.replace(**x)
-    paper = params.replace(e=0.0, rho1=0.0, rho2=0.0, psi_heel=-math.pi / 2, psi_toe=math.pi / 2)
+    paper = shape.paper_foot(params)
     n = ev.n
     pv, why = ev.value(paper)
     value = -res.fun if objective in MAXIMISED else res.fun

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import claims, figures, outputs
-from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.params import CompassParams
+from semifoot_gen import KneedParams
+from semifoot_gen import CompassParams
 
 
 def reproduce(out, quick=False, progress=True) -> Path:

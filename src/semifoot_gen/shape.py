@@ -24,7 +24,7 @@ from semifoot_gen.models.registry import model_of
 
 
 def _axis_problems(params, axes, alpha):
-    fields = {f.name for f in dataclasses.fields(params)} | set(getattr(params, "ALIASES", {}))
+    fields = {f.name for f in dataclasses.fields(params)}
     problems = []
     if not isinstance(axes, dict) or len(axes) != 2:
         return [f"shape_sweep takes two axes {{name: values}}; got {axes!r}"]

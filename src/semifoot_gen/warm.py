@@ -21,16 +21,26 @@ import time
 import numpy as np
 
 ENGINE = "engine"
-_ORDER = ("convex", ENGINE, "kneed", "compass")  # measured largest first; others follow
+
+
+def _weight(model) -> int:
+    """A model's compile cost, roughly: the size of its generated kernel module (convex's is the largest)."""
+    try:
+        return os.path.getsize(model.kernels.__file__)
+    except (OSError, TypeError):
+        return 0
 
 
 def tasks(models=None) -> list[str]:
-    """The warm-up tasks: the engine and the named (default: every registered) models, largest first."""
+    """The warm-up tasks: the engine and the named (default: every registered) models, largest first.
+
+    The engine goes second: it costs about what a mid-sized model does, and the largest model starts first.
+    """
     from semifoot_gen.models import registry
 
-    names = [m.name for m in registry.models()] if models is None else [registry.model_named(m).name for m in models]
-    out = [ENGINE, *names]
-    return sorted(out, key=lambda t: _ORDER.index(t) if t in _ORDER else len(_ORDER))
+    chosen = registry.models() if models is None else [registry.model_named(m) for m in models]
+    names = [m.name for m in sorted(chosen, key=lambda m: (-_weight(m), m.name))]
+    return names[:1] + [ENGINE] + names[1:]
 
 
 def warm(models=None, processes=None) -> dict:

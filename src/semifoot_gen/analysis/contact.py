@@ -48,7 +48,7 @@ def contact_forces(params, traj: Trajectory) -> np.ndarray:
     for i in range(Y.shape[0]):
         c = eng.c.copy()
         c[L.C_GAIN] = traj.u_H[i]
-        dy = rates(model.funcs[0], Y[i : i + 1], MS[i : i + 1], eng.p, c)[0]
+        dy = rates(model.funcs.rhs, Y[i : i + 1], MS[i : i + 1], eng.p, c)[0]
         K.contact_force(Y[i, :nd].copy(), Y[i, nd:].copy(), np.ascontiguousarray(dy[nd:]), p, F[i])
     return F
 
@@ -74,24 +74,19 @@ def contact_check(params, controller, gait, impact_params=None, **model_options)
     impulse at heel-strike pushes and the trailing foot lifts off at once (no
     double support); this says whether the found gait honours that.  The
     trailing foot's contact point moves away from the ground as fast as its
-    foot centre does, taken from dq+ = H+ w+ of the two-link impact model.
+    foot centre does (the model's ``trailing_foot_velocity``: dq+ = H+ w+ of its impact model).
     """
-    from semifoot_gen._kernels import compass as KC
-
     if not isinstance(gait, Gait):
         raise InputTypeError(f"contact_check needs a Gait (from find_gait); got {type(gait).__name__}")
     if not gait.converged:
         raise InputError(f"contact_check needs a converged gait; this one failed: {gait.reason}")
     model = model_of(params)
+    trailing = model.capability("trailing_foot_velocity")
     tr = simulate(params, controller, gait.state, steps=1, impact_params=impact_params, **model_options)
     F = contact_forces(params, tr)
     Fn = F[:, 1]
     J = tr.impacts.ground_impulse(params.gamma)
-    two_link = model.impact_model(params if impact_params is None else impact_params)
-    Hp = np.empty((6, 2))
-    # the impact model's own kernels (the two-link compass model, or the convex model itself)
-    model_of(two_link).kernels.post_impact_basis(np.ascontiguousarray(tr.impacts.theta_minus[0]), two_link.vector(), Hp)
-    w = tr.impacts.dtheta_plus[0][::-1]  # extended order: old stance leg (now swing), landing leg
-    v_trailing = (Hp @ w)[[KC.Q_X1, KC.Q_Z1]]
+    ip = params if impact_params is None else impact_params
+    v_trailing = trailing(ip, tr.impacts.theta_minus[0], tr.impacts.dtheta_plus[0])
     n_dir = np.array([math.sin(params.gamma), math.cos(params.gamma)])
     return ContactCheck(float(Fn.min()), float(np.max(np.abs(F[:, 0]) / Fn)), float(J[0, 1]), float(n_dir @ v_trailing))

@@ -38,7 +38,8 @@ class Engine:
 
     @property
     def funcs(self) -> tuple:
-        return self.model.funcs[:4]
+        f = self.model.funcs
+        return f.rhs, f.guard, f.check, f.reset
 
     @property
     def jac_funcs(self) -> tuple:

@@ -125,7 +125,7 @@ class Solver:
 
     def _args(self, wide=False):
         """The engine's cfuncs: the model's flow and its exact derivatives (``wide``: with the parameter columns)."""
-        return (*self.model.funcs[:6], *(self.eng.wide_jac_funcs if wide else self.eng.jac_funcs))
+        return (*self.model.funcs, *(self.eng.wide_jac_funcs if wide else self.eng.jac_funcs))
 
     def section(self, y) -> np.ndarray:
         return self.model.section_point(y, self.eng.p)

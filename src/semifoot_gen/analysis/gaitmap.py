@@ -26,9 +26,9 @@ import numpy as np
 from semifoot_gen import _checks, outputs
 from semifoot_gen.analysis.continuation import continuation, error_gait, set_parameter  # noqa: F401  (continuation: re-exported)
 from semifoot_gen.analysis.gait import check_find_options, find_gait
-from semifoot_gen.controllers import UVPDW
+from semifoot_gen.controllers import UVPDW, Passive
 from semifoot_gen.analysis.engine import check_axis
-from semifoot_gen.errors import InputError
+from semifoot_gen.errors import CapabilityError, InputError
 from semifoot_gen.models.registry import model_of
 
 # A map trades the last digits for speed: integration rtol 1e-10 and Newton
@@ -110,7 +110,7 @@ def _row(params, controller, axis, r, values, find_kw, stop):
     """
     out = []
     last = None
-    p_r = params.replace(R=float(r))
+    p_r = params.replace(**{foot_field(params): float(r)})
     for v in values:
         if stop.is_set():
             break
@@ -138,11 +138,12 @@ def _check(params, R, phi, controller, workers, find_kw):
     if "stop" in find_kw:
         raise InputError("stop= is gait_map's own (Ctrl-C); it cannot be given in the find_gait options")
     _checks.check_grid_memory(Rs.size * ph.size, 8 * (len(FIELDS) + 16), "the R x phi gait map")
-    check_axis(params, "R", Rs)  # the model's own range of R, before any work
-    ctrl = UVPDW(phi=float(ph[0])) if controller is None else controller
+    foot = foot_field(params)
+    check_axis(params, foot, Rs)  # the model's own range of the foot size, before any work
+    ctrl = default_controller(params, float(ph[0])) if controller is None else controller
     axis = "gamma" if getattr(ctrl, "name", None) == "passive" else "phi"
     # options and the controller are checked once here, so a bad keyword is an error, not a map of errors
-    p0, c0 = set_parameter(params.replace(R=float(Rs[0])), ctrl, axis, ph[0]) if dataclasses.is_dataclass(ctrl) \
+    p0, c0 = set_parameter(params.replace(**{foot: float(Rs[0])}), ctrl, axis, ph[0]) if dataclasses.is_dataclass(ctrl) \
         else (params, ctrl)
     check_find_options(p0, c0, **find_kw)
     return Rs, ph, ctrl, axis
@@ -172,10 +173,23 @@ def _run_rows(row, Rs, n_cols, workers, progress):
     return rows
 
 
-def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers: int = 2, **find_kw) -> GaitMap:
-    """Gaits over the grid R [m] x phi [rad] (UVPDW on level ground by default).
+def foot_field(params) -> str:
+    """The model's foot-size field (R, or the convex model's rho0); CapabilityError for a model without one."""
+    model = model_of(params)
+    if model.foot_field is None:
+        raise CapabilityError(f"the {model.name} model has no foot-size field to sweep")
+    return model.foot_field
 
-    With a :class:`Passive` controller the second axis is the slope: the
+
+def default_controller(params, phi: float):
+    """UVPDW(phi) on level ground, or Passive() (slope phi) for a model that walks passively only."""
+    return UVPDW(phi=phi) if "uvpdw" in model_of(params).controllers else Passive()
+
+
+def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers: int = 2, **find_kw) -> GaitMap:
+    """Gaits over the grid R [m] (the model's foot size: R, or rho0) x phi [rad] (UVPDW on level ground by default).
+
+    With a :class:`Passive` controller (the default of a passive-only model) the second axis is the slope: the
     point (R[i], phi[j]) uses gamma = phi[j].  Rows run in parallel on
     ``workers`` threads with a progress bar.  Other keywords go to
     :func:`find_gait` (defaults: ``MAP_FIND_DEFAULTS``, including

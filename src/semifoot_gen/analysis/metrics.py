@@ -12,23 +12,24 @@ from semifoot_gen.analysis.simulate import Events
 def step_geometry(model, params, ym, y0) -> tuple:
     """(step length [m], CoM dX [m], CoM dZ [m]) of the step from the post-impact state y0 to the pre-impact ym.
 
-    Step length: the landing foot's contact minus the start foot's, along the
-    ground (landmarks PT_SWING_FOOT at ym, PT_STANCE_FOOT at y0, stance frame).
+    Step length: the landing contact minus the start contact, along the
+    ground (the model's geometry: landing_point at ym, stance_point at y0, stance frame).
     """
-    K = model.kernels
     p = model.vector(params)
+    geo = model.geometry
     nd = model.n_dof
     Pm, Xm, Zm = model.landmark_values(np.ascontiguousarray(ym[:nd]), p)
     Pp, Xp, Zp = model.landmark_values(np.ascontiguousarray(y0[:nd]), p)
     tang = np.array([math.cos(params.gamma), -math.sin(params.gamma)])
-    return float(tang @ (Pm[K.PT_SWING_FOOT] - Pp[K.PT_STANCE_FOOT])), Xm - Xp, Zm - Zp
+    landing, start = Pm[model.point_index(geo.landing_point)], Pp[model.point_index(geo.stance_point)]
+    return float(tang @ (landing - start)), Xm - Xp, Zm - Zp
 
 
 def step_metrics(model, params, controller, impact_params, y0, ev: Events) -> dict:
     """Period, lengths, losses, energy balance and the pre-impact state of the step starting at y0.
 
     ev: the events of that one step (its last is the heel-strike).  Lengths
-    from the model's landmarks (PT_STANCE_FOOT, PT_SWING_FOOT) and CoM kernels,
+    from the model's contact landmarks (its geometry) and CoM kernels,
     all in the step's stance frame.
     """
     K = model.kernels
@@ -48,6 +49,6 @@ def step_metrics(model, params, controller, impact_params, y0, ev: Events) -> di
     period = float(hs.t[-1])
     other = {k: -float(ev.of(k).energy_change.sum()) for k in model.events if k != "heel_strike"}
     return dict(period=period, step_length=step_length, speed=step_length / period,
-                alpha=0.5 * float(ym[K.X_THETA1] - ym[K.X_THETA2]), energy_loss=loss, com_advance=advance,
+                alpha=model.half_angle(ym, params), energy_loss=loss, com_advance=advance,
                 energy_input=inp, balance_residual=inp - loss, pre_impact=ym.copy(), loss_fraction=heel / kin,
                 heel_strike_loss=heel, knee_strike_loss=other.get("knee_strike", math.nan))

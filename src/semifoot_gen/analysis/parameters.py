@@ -11,7 +11,7 @@ def set_parameter(params, controller, name, value):
     """(params, controller) with the field ``name`` of either (e.g. 'R', 'gamma', 'm_H', 'phi') set to value."""
     if not isinstance(name, str):
         raise InputTypeError(f"the continuation parameter must be a field name (str); got {name!r}")
-    if name in params.as_dict() or name in getattr(params, "ALIASES", {}):
+    if name in params.as_dict():
         return params.replace(**{name: float(value)}), controller
     fields = [f.name for f in dataclasses.fields(controller)]
     if name in fields:

@@ -138,7 +138,7 @@ def gait_sensitivities_of(slv, gait, parameters=None) -> Sensitivities:
     X = np.linalg.solve(A, DP[:, d:] @ Z)
     V = np.vstack([X, Z])  # d[x*, z]/d theta
     F, S = np.empty(n * (d + npar)), np.empty(d * (n + npar))
-    eng.wide_jac_funcs[2](x, gait.state, eng.p, F, S)
+    eng.wide_jac_funcs.section_jac(x, gait.state, eng.p, F, S)
     F = F.reshape(n, d + npar)
     dy0 = F[:, :d] @ X + F[:, d:] @ Z[:npar]
     period = DEV[-1, n] @ V

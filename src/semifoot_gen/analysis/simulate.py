@@ -34,30 +34,33 @@ class Events:
 
 @dataclasses.dataclass(frozen=True)
 class Impacts:
-    """Heel-strikes of a run, one row per step (legs swapped after each); angles [theta1 stance, theta2 swing]."""
+    """Heel-strikes of a run, one row per step (legs swapped after each); angles [theta1 stance, theta2 swing, ...].
+
+    The columns are the model's: a two-legged walker has (k, 2) angles [stance, swing] (the kneed walker's
+    heel-strike sees its locked legs), a one-legged one (the rimless wheel) (k, 1).
+    """
 
     t: np.ndarray  # time of the heel-strike [s]
-    theta_minus: np.ndarray  # (k, 2) pre-impact stance and swing angles [rad]
-    dtheta_minus: np.ndarray  # (k, 2) pre-impact rates [rad/s]
-    dtheta_plus: np.ndarray  # (k, 2) post-impact rates, legs swapped [rad/s]
+    theta_minus: np.ndarray  # (k, d) pre-impact angles [rad]
+    dtheta_minus: np.ndarray  # (k, d) pre-impact rates [rad/s]
+    dtheta_plus: np.ndarray  # (k, d) post-impact rates, legs swapped [rad/s]
     energy_change: np.ndarray  # Delta E_hs of eq. (12) [J], <= 0
-    impulse: np.ndarray  # (k, 4) lambda_I of eq. (13) [N s]: hip X, hip Z, contact X, contact Z
-
-    @property
-    def alpha(self) -> np.ndarray:
-        """Half inter-leg angle at each impact, eq. (19) [rad]."""
-        return 0.5 * (self.theta_minus[:, 0] - self.theta_minus[:, 1])
+    impulse: np.ndarray  # (k, .) the model's impulse record (two-link models: lambda_I of eq. 13 [N s])
+    alpha: np.ndarray  # (k,) half inter-leg angle at each impact, eq. (19) [rad]
+    ground_columns: tuple | None = None  # columns of impulse that are the ground's impulse (X, Z), stance frame
 
     def ground_impulse(self, gamma: float) -> np.ndarray:
         """(k, 2) impulse of the ground on the landing foot [N s]: [along the slope, normal to it].
 
         The impulsive force is -J_I^T lambda_I (eq. 10); its ground part acts on
-        the landing foot (rows 3-4 of J_I).  The model is consistent only while
+        the landing foot (the model's ground-impulse columns).  The model is consistent only while
         the normal part is > 0 (the ground pushes, it cannot pull).
         """
-        from semifoot_gen._kernels import compass as KC
+        if self.ground_columns is None:
+            from semifoot_gen.errors import CapabilityError
 
-        f = -self.impulse[:, [KC.L_CONTACT_X, KC.L_CONTACT_Z]]
+            raise CapabilityError("this model's impact record has no ground impulse")
+        f = -self.impulse[:, list(self.ground_columns)]
         t_dir = np.array([math.cos(gamma), -math.sin(gamma)])
         n_dir = np.array([math.sin(gamma), math.cos(gamma)])
         return np.column_stack([f @ t_dir, f @ n_dir])
@@ -120,13 +123,16 @@ def events_of(model, EV) -> Events:
                   EV[:, y0 + n : y0 + 2 * n].copy(), EV[:, y0 + 2 * n].copy(), EV[:, y0 + 2 * n + 1 :].copy())
 
 
-def heel_strikes(model, hs: Events) -> Impacts:
-    """The heel-strike rows hs (``Events.of("heel_strike")``) as Impacts."""
-    K = model.kernels
-    th = [K.X_THETA1, K.X_THETA2]
-    w = [K.X_DTHETA1, K.X_DTHETA2]
-    return Impacts(hs.t, hs.state_minus[:, th], hs.state_minus[:, w], hs.state_plus[:, w], hs.energy_change,
-                   hs.impulse[:, :4])
+def heel_strikes(model, params, hs: Events) -> Impacts:
+    """The heel-strike rows hs (``Events.of("heel_strike")``) as Impacts (the angles of the impact's legs)."""
+    th = list(model.geometry.angles)
+    d = len(th)
+    w = [model.n_dof + i for i in th]
+    alpha = np.array([model.half_angle(y, params) for y in hs.state_minus], float)
+    cols = model.geometry.ground_impulse
+    width = max(4, max(cols) + 1) if cols else hs.impulse.shape[1]
+    return Impacts(hs.t, hs.state_minus[:, th].reshape(-1, d), hs.state_minus[:, w].reshape(-1, d),
+                   hs.state_plus[:, w].reshape(-1, d), hs.energy_change, hs.impulse[:, :width], alpha, cols)
 
 
 def frame_offsets(model, params, impacts: Events) -> np.ndarray:
@@ -134,13 +140,13 @@ def frame_offsets(model, params, impacts: Events) -> np.ndarray:
 
     At heel-strike k the new stance frame's foot is the old frame's swing foot.
     """
-    K = model.kernels
     p = model.vector(params)
     nd = model.n_dof
+    i_land, i_start = model.point_index(model.geometry.landing_point), model.point_index(model.geometry.stance_point)
     off = np.zeros((impacts.t.size + 1, 2))
     for i in range(impacts.t.size):
-        landing = model.landmark_values(impacts.state_minus[i, :nd], p)[0][K.PT_SWING_FOOT]
-        start = model.landmark_values(impacts.state_plus[i, :nd], p)[0][K.PT_STANCE_FOOT]
+        landing = model.landmark_values(impacts.state_minus[i, :nd], p)[0][i_land]
+        start = model.landmark_values(impacts.state_plus[i, :nd], p)[0][i_start]
         off[i + 1] = off[i] + landing - start
     return off
 
@@ -207,7 +213,7 @@ def _trajectory(eng, status, k, T, Y, MS, EV, steps, t_max) -> Trajectory:
     model, params = eng.model, eng.params
     ev = events_of(model, EV)
     hs = ev.of("heel_strike")
-    imp = heel_strikes(model, hs)
+    imp = heel_strikes(model, params, hs)
     off = frame_offsets(model, params, hs)
     out = outputs(model.output_func, Y, MS, eng.p, eng.c)
     seg = MS[:, 1]

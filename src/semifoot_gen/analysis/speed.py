@@ -28,6 +28,7 @@ import math
 from semifoot_gen import _checks
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.analysis.engine import check_axis
+from semifoot_gen.analysis.gaitmap import foot_field
 from semifoot_gen.errors import InputError
 
 
@@ -109,6 +110,7 @@ def _family(make, controller, R, guess0, find_kw):
 def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find_kw) -> SpeedDecomposition:
     """The four families of the module docstring over ``R_values`` [m] (increasing from R_ref).
 
+    R is the model's foot size (its ``foot_field``: R, or the convex model's rho0).
     ``params`` gives everything but R (slope gamma for Passive, gamma = 0 for
     UVPDW).  ``R_ref`` replaces 0 as the reference radius (the "point foot"
     of the split walkers and the base gait): UVPDW on level ground has no
@@ -122,14 +124,19 @@ def speed_decomposition(params, controller, R_values, R_ref: float = 0.0, **find
     if ref.ndim != 0:
         raise InputError(f"R_ref must be one number [m]; got shape {ref.shape}")
     R_ref = float(ref)
-    check_axis(params, "R", np.append(R, R_ref))  # the model's own range of R, before any work
-    check_find_options(params.replace(R=R_ref), controller, **find_kw)
-    p0 = params.replace(R=R_ref)
+    foot = foot_field(params)
+    check_axis(params, foot, np.append(R, R_ref))  # the model's own range of the foot size, before any work
+
+    def sized(r):
+        return params.replace(**{foot: float(r)})
+
+    p0 = sized(R_ref)
+    check_find_options(p0, controller, **find_kw)
     base = find_gait(p0, controller, **find_kw)
     if not base.converged:
-        raise InputError(f"no base gait at R = R_ref = {R_ref} for {controller.describe()}: {base.reason}")
-    full = _family(lambda r: (params.replace(R=r), None), controller, R, base, find_kw)
-    stance = _family(lambda r: (params.replace(R=r), p0), controller, R, base, find_kw)
-    coll = _family(lambda r: (p0, params.replace(R=r)), controller, R, base, find_kw)
+        raise InputError(f"no base gait at {foot} = R_ref = {R_ref} for {controller.describe()}: {base.reason}")
+    full = _family(lambda r: (sized(r), None), controller, R, base, find_kw)
+    stance = _family(lambda r: (sized(r), p0), controller, R, base, find_kw)
+    coll = _family(lambda r: (p0, sized(r)), controller, R, base, find_kw)
     return SpeedDecomposition(R, float(R_ref), full[0], stance[0], coll[0], base.speed, full[1], full[3], stance[3], coll[3],
                               base.loss_fraction, stance[1], coll[1], base.energy_loss, full[2], stance[2], coll[2])

@@ -35,7 +35,7 @@ from semifoot_gen.claims.impact_claims import (
     check_sigma1_twice_N, check_sigma2_zero, check_zero_dissipation, sigma1_minimisers,
 )
 from semifoot_gen.outputs import dumps
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 CHECKS = {
     "sigma1_monotone_in_R": check_sigma1_monotone,

@@ -8,7 +8,7 @@ import numpy as np
 
 from semifoot_gen import _checks
 from semifoot_gen.errors import InputError
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 VERDICTS = ("holds", "qualified", "fails", "unavailable", "error")
 

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from semifoot_gen.claims.base import claim
-from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen import ConvexFootParams
 
 R0 = 0.4
 PHI = 0.01
@@ -105,7 +105,7 @@ def check_length_vs_radius(scale=0.5):
     w = tr.impacts.dtheta_minus[0]
 
     def loss(q):
-        from semifoot_gen.impact.convex import strike_configuration
+        from semifoot_gen.models.convex.impact import strike_configuration
 
         return -heel_strike(q, strike_configuration(q, alpha), w).energy_change
 

@@ -13,7 +13,7 @@ from semifoot_gen.claims.base import claim, grid
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.errors import InputError
 from semifoot_gen.outputs import params_record
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 
 # ------------------------------------------------------------------ walking

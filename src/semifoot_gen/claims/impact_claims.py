@@ -18,7 +18,7 @@ from semifoot_gen.impact import (
     sv_sweep,
 )
 from semifoot_gen.outputs import params_record
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 
 # ------------------------------------------------------------------ Sec. IV: sigma1 over R

@@ -20,7 +20,7 @@ from semifoot_gen.figures.gait import (
     gait_family_data, gait_trajectory_data, pick_gait, plot_gait_metrics, plot_phase, plot_stick, world_points,
 )
 from semifoot_gen.figures.sweep import fig6_data, plot_fig6, plot_sigma1_cuts
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 
 def kneed_figures(out_dir, data_dir=None, meta=None) -> list[Path]:

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.figures.common import _plt, save
-from semifoot_gen.figures.sole import plot_soles
+from semifoot_gen.models.registry import model_of
 
 
 def sigma1_offset_data(e, alpha, rho0=0.4) -> dict:
-    from semifoot_gen.convex_params import ConvexFootParams
+    from semifoot_gen import ConvexFootParams
     from semifoot_gen.shape import shape_sweep
 
     return shape_sweep(ConvexFootParams(rho0=rho0), {"e": np.asarray(e, float), "alpha": np.asarray(alpha, float)})
@@ -52,7 +52,7 @@ def plot_speed_vs_e(evidence, stem) -> list:
 
 def beyond_figures(report, out_dir, quick=False) -> list[Path]:
     """The section's figures from the claims report (and a sigma1 sweep)."""
-    from semifoot_gen.convex_params import ConvexFootParams
+    from semifoot_gen import ConvexFootParams
 
     out_dir = Path(out_dir)
     by_id = {c["id"]: c for c in report["claims"]}
@@ -69,5 +69,5 @@ def beyond_figures(report, out_dir, quick=False) -> list[Path]:
         feet = [("paper (R = 0.4 m)", paper), ("min sigma1 (alpha = 0.2)", best)]
         if "speed" in c["evidence"]:
             feet.append(("fastest UVPDW (phi = 0.01)", paper.replace(**c["evidence"]["speed"]["optimum"])))
-        files += plot_soles(feet, out_dir / "beyond_optimal_soles")
+        files += model_of(paper).capability("foot_shape").plot(feet, out_dir / "beyond_optimal_soles")
     return files

@@ -52,10 +52,10 @@ def gait_trajectory_data(params, phi, state, steps=4, controller=None, **sim_kw)
 
 def plot_stick(traj, stem, params=None, every=0.2, title=None) -> list[Path]:
     """Stick diagram of any model: its links every ``every`` seconds, foot circles of radius R (colour: time)."""
-    from semifoot_gen.models.registry import model_named
+    from semifoot_gen.models.registry import default_name, model_named
 
     plt = _plt()
-    model = model_named(str(traj.get("model", "compass")))
+    model = model_named(str(traj.get("model", default_name())))
     K = model.kernels
     idx = {name: i for i, name in enumerate(K.POINT_NAMES)}
     t, P = traj["t"], traj["points"]
@@ -95,7 +95,7 @@ def plot_phase(traj, stem) -> list[Path]:
     ax.set_xlabel(r"$\theta$ [rad]")
     ax.set_ylabel(r"$\dot\theta$ [rad/s]")
     ax.legend(fontsize=8)
-    ax.set_title(f"{traj.get('model', 'compass')} UVPDW limit cycle, R = {float(traj['R']):g} m, "
+    ax.set_title(f"{traj.get('model', default_name())} UVPDW limit cycle, R = {float(traj['R']):g} m, "
                  f"phi = {float(traj['phi']):g} rad", fontsize=9)
     return save(fig, stem)
 

@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen._kernels import kneed as K
 from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.analysis.simulate import simulate
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.figures.common import _plt, save
 from semifoot_gen.figures.gait import world_points
-from semifoot_gen.kneed_params import KneedParams
+from semifoot_gen import KneedParams
+from semifoot_gen.models.registry import model_of
 
 PHI = 0.015  # rad, Fig. 3
 R_FIG3 = 0.4  # m, Fig. 3
@@ -99,10 +99,11 @@ def plot_fig3(data: dict, stem) -> list[Path]:
     fig, ax = plt.subplots(figsize=(11, 3.4))
     keep = np.searchsorted(t, np.arange(t[0], t[-1], 0.15))
     ang = np.linspace(0, np.pi, 25)
+    at = {n: model_of(p).point_index(n) for n in ("stance_foot", "hip", "swing_knee", "swing_foot", "stance_knee")}
     for i in keep:
         q = P[i]
-        c1, hip, knee = q[K.PT_STANCE_FOOT], q[K.PT_HIP], q[K.PT_SWING_KNEE]
-        c3, knee1 = q[K.PT_SWING_FOOT], q[K.PT_STANCE_KNEE]
+        c1, hip, knee = q[at["stance_foot"]], q[at["hip"]], q[at["swing_knee"]]
+        c3, knee1 = q[at["swing_foot"]], q[at["stance_knee"]]
         col = "tab:blue" if data["phase"][i] == 0 else "tab:gray"
         ax.plot([c1[0], knee1[0], hip[0]], [c1[1], knee1[1], hip[1]], color="k", lw=1.0)
         ax.plot([hip[0], knee[0], c3[0]], [hip[1], knee[1], c3[1]], color=col, lw=1.0)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.figures.common import _plt, save
-from semifoot_gen.params import CompassParams
+from semifoot_gen import CompassParams
 
 
 # ------------------------------------------------------------------ Fig. 6

@@ -117,4 +117,3 @@ EV_MODE, EV_T, EV_STEP, EV_Y = 0, 1, 2, 3
 
 # opts vector of the walk loop
 O_TMAX, O_RTOL, O_ATOL, O_HMAX, O_MAXSTEPS = 0, 1, 2, 3, 4
-N_OPTS = 5

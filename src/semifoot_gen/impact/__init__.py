@@ -3,14 +3,13 @@
 Each function looks the parameters' model up in the registry and calls that
 model's implementation (a capability); a model without it raises
 CapabilityError naming both.  The two-link numerics are in
-:mod:`semifoot_gen.impact.two_link`, the knee-strike in
-:mod:`semifoot_gen.impact.knee`.
+:mod:`semifoot_gen.models.compass.impact`, the knee-strike in
+:mod:`semifoot_gen.models.kneed.knee_strike`.
 """
 
 from __future__ import annotations
 
-from semifoot_gen.impact.knee import KneeStrike
-from semifoot_gen.impact.two_link import HeelStrike
+from semifoot_gen.impact.algebra import HeelStrike
 from semifoot_gen.models.registry import model_of
 
 
@@ -19,7 +18,7 @@ def heel_strike(params, theta, dtheta) -> HeelStrike:
     return model_of(params).capability("heel_strike")(params, theta, dtheta)
 
 
-def knee_strike(params, theta, dtheta) -> KneeStrike:
+def knee_strike(params, theta, dtheta):
     """Inelastic knee-strike at theta with the knee extended (models with a knee)."""
     return model_of(params).capability("knee_strike")(params, theta, dtheta)
 
@@ -75,5 +74,5 @@ def closed_form_alpha0(params) -> float:
     return model_of(params).capability("closed_form_alpha0")(params)
 
 
-__all__ = ["HeelStrike", "KneeStrike", "closed_form_R_eq_l", "closed_form_alpha0", "heel_strike", "impact_matrix",
+__all__ = ["HeelStrike", "closed_form_R_eq_l", "closed_form_alpha0", "heel_strike", "impact_matrix",
            "impact_singular_values", "knee_strike", "sv_sweep"]

@@ -1,4 +1,4 @@
-"""Stance dynamics and guard components of the convex-foot model (models/convex.py), shared with its derivatives (_convex_jac.py)."""
+"""Stance dynamics and guard components of the convex-foot model (model.py), shared with its derivatives (jac.py)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import convex as K
+from semifoot_gen.models.convex.kernels import K
 from semifoot_gen.hybrid import layout as L
-from semifoot_gen.impact import convex as IC
+from semifoot_gen.models.convex import impact as IC
 
 NP = K.N_PARAMS
 HALF_PI = 0.5 * math.pi

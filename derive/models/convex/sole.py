@@ -1,4 +1,4 @@
-"""Geometry of the convex sole, in closed form (used by derive/models/convex.py).
+"""Geometry of the convex sole, in closed form (used by derive/models/convex/).
 
 Leg body frame: d down the leg axis from the hip, f perpendicular to it,
 forward when the leg is vertical.  The sole is parametrised by its tangent

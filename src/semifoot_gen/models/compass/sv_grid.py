@@ -26,7 +26,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from semifoot_gen._kernels import compass as K
+from semifoot_gen.impact.algebra import n_from_entries
+from semifoot_gen.models.compass.kernels import K
 
 TILE = 2048  # alpha points per parallel work item
 N_ENTRIES = 12  # rows of impact_block_coeffs: entry [k, i, j] of [Mpre, A, B] is row 4 k + 2 i + j
@@ -69,19 +70,6 @@ def block_coefficients(Rs, p):
         q[K.P_R] = Rs[i]
         K.impact_block_coeffs(q, out[i])
     return out
-
-
-@nb.njit(inline="always")
-def n_from_entries(m00, m01, m10, m11, i11, i12, i22, b00, b01, b10, b11):
-    """(N11, N12, N22) of N = Mpre - B^T A^+ B from the entries of Mpre and B and A^+ = [[i11, i12], [i12, i22]]."""
-    c00 = i11 * b00 + i12 * b10  # C = A^+ B
-    c01 = i11 * b01 + i12 * b11
-    c10 = i12 * b00 + i22 * b10
-    c11 = i12 * b01 + i22 * b11
-    n11 = m00 - (b00 * c00 + b10 * c10)
-    n12 = 0.5 * (m01 + m10) - 0.5 * (b00 * c01 + b10 * c11 + b01 * c00 + b11 * c10)
-    n22 = m11 - (b01 * c01 + b11 * c11)
-    return n11, n12, n22
 
 
 @nb.njit(inline="always", error_model="numpy")

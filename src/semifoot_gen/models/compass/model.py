@@ -28,16 +28,15 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import compass as K
+from semifoot_gen.models.compass.kernels import K
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
-from semifoot_gen.impact import two_link
-from semifoot_gen.impact.two_link import heel_strike_core
+from semifoot_gen.models.compass import impact as two_link
+from semifoot_gen.models.compass.impact import heel_strike_core
 from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
-from semifoot_gen.models.base import HybridModel
-from semifoot_gen.models.registry import register
-from semifoot_gen.params import CompassParams
+from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational, two_leg_half_angle
+from semifoot_gen.models.compass.params import CompassParams
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
 HALF_PI = 0.5 * math.pi
@@ -313,6 +312,11 @@ def section_jac(x, y, p, F, S):
 
 
 # ------------------------------------------------------------------ description
+SECTION_NAMES = ("theta1", "dtheta1", "dtheta2")  # just after heel-strike; theta2 = 2 gamma - theta1
+GEOMETRY = StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (K.L_CONTACT_X, K.L_CONTACT_Z))
+MAP_AXES = MapAxes(("R", 0.0, lambda p: 0.9 * p.l, 10), ("phi", 0.005, 0.03, 6))
+
+
 def engine_vector(params, impact_params) -> np.ndarray:
     return np.concatenate([MODEL.vector(params), MODEL.vector(impact_params)])
 
@@ -347,10 +351,11 @@ MODEL = HybridModel(
     kernels=K,
     modes=("stance",),
     events=("heel_strike",),
-    flow=(rhs, guard, check, reset, to_full, to_section, output),
-    variational=(flow_jac, jump_jac, section_jac),
-    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac),
+    flow=Flow(rhs, guard, check, reset, to_full, to_section, output),
+    variational=Variational(flow_jac, jump_jac, section_jac),
+    wide_variational=Variational(flow_jac_wide, jump_jac_wide, section_jac),
     n_section=3,
+    section_names=SECTION_NAMES,
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + 0: "no_heel_strike",
               L.ABORTED + L.ABORT_SINGULAR: "singular", L.CHECKED - L.CHECK_FELL: "fell"},
@@ -359,7 +364,10 @@ MODEL = HybridModel(
     guesses=guesses,
     anchors=anchors,
     walk_problems=walk_problems,
+    foot_field="R",
     R_max=lambda params: params.l,
+    geometry=GEOMETRY,
+    map_axes=MAP_AXES,
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
     capabilities={
         "heel_strike": _heel_strike,
@@ -368,5 +376,5 @@ MODEL = HybridModel(
         **two_link.capabilities(lambda params: params, lambda params: params.l),
     },
     description="compass-like biped with semicircular feet (Fig. 1, Table I)",
+    default=True,
 )
-register(MODEL)

@@ -1,4 +1,4 @@
-"""Kernel list of generated/convex.py (the derivation is derive/models/convex.py).
+"""Kernel list of generated/convex.py (the derivation is derive/models/convex/).
 
 Kept outside derive/models/ because the driver treats every file there as a model.
 """
@@ -8,9 +8,9 @@ from __future__ import annotations
 import sympy as sp
 
 from derive.codegen import Arg, Kernel
-from derive import convex_jac
-from derive.convex_sole import arc, radius, sole_d, sole_f
-from derive.models import convex as C
+from derive.models.convex import jac as convex_jac
+from derive.models.convex.sole import arc, radius, sole_d, sole_f
+from derive.models.convex import mechanics as C
 
 _PSI = sp.Symbol("psi", real=True)
 P_UNITS = "kg, kg, m, m, m, m, m/rad, m/rad^2, rad, rad, m/s^2, rad, kg m^2"
@@ -153,7 +153,7 @@ def build():
             "with half inter-leg angle alpha: gamma + delta +- alpha, delta = atan2(e, l - rho0).",
             [al, p],
             C.offset_arc_heel_strike(),
-            notes=["Exact for rho1 = rho2 = 0 (derive/models/convex.py: swing_clearance); rho0 <= l."],
+            notes=["Exact for rho1 = rho2 = 0 (derive/models/convex/: swing_clearance); rho0 <= l."],
         ),
     ]
     ks += _stance_kernels(C.lagrangian_terms(pivot=C.c1), C.points_matrix(pivot=C.c1), "_pivot", args, PIVOT_NOTE)

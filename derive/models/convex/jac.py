@@ -1,4 +1,4 @@
-"""Exact-derivative kernels of the convex-foot model (derive/models/convex.py), for its variational equations.
+"""Exact-derivative kernels of the convex-foot model (derive/models/convex/), for its variational equations.
 
 Only partial derivatives of small residuals are emitted; the runtime
 (src/semifoot_gen/models/_convex_jac.py) combines them by the chain rule and
@@ -26,7 +26,7 @@ from __future__ import annotations
 import sympy as sp
 
 from derive.codegen import Arg, Kernel
-from derive.models import convex as C
+from derive.models.convex import mechanics as C
 
 STATE = [C.th1, C.th2, C.dth1, C.dth2]
 DQP = sp.symbols("dqp0:6", real=True)
@@ -105,7 +105,7 @@ def _impact_rows():
 
 
 def build(args):
-    """The derivative kernels, given the Args of derive/convex_kernels.py (th, dth, ddth, p, c1)."""
+    """The derivative kernels, given the Args of derive/models/convex/kernels.py (th, dth, ddth, p, c1)."""
     th, dth, p, c1a = args["th"], args["dth"], args["p"], args["c1"]
     c2a = Arg("c2", C.c2, "rad: sole parameter of the landing leg's contact point s(c2)")
     ks = _stance(None, "", args) + _stance(C.c1, "_pivot", args)

@@ -10,7 +10,7 @@ from semifoot_gen.figures.common import _plt, save
 
 def sole_curve(params, n: int = 181) -> np.ndarray:
     """(n, 2) sole points s(psi) [m] over [psi_heel, psi_toe] in the leg frame: (forward f, up = -d), hip at 0."""
-    from semifoot_gen._kernels import convex as K
+    from semifoot_gen.models.convex.kernels import K
 
     p = params.vector()
     lo, hi = max(params.psi_heel, -1.2), min(params.psi_toe, 1.2)

@@ -21,10 +21,10 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen._kernels import convex as K
+from semifoot_gen.models.convex.kernels import K
 from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.impact.two_link import HeelStrike, n_from_blocks, sym2_eigvals
+from semifoot_gen.impact.algebra import HeelStrike, n_from_blocks, sym2_eigvals
 
 HALF_PI = 0.5 * math.pi
 CONTACT_SOLE, CONTACT_HEEL, CONTACT_TOE = 0, 1, 2
@@ -293,11 +293,6 @@ def strike_configuration(params, alpha) -> np.ndarray:
     out = np.empty(2)
     strike_angles(float(alpha), params.vector(), out)
     return out
-
-
-def n_rows(P, alphas):
-    """N and singular values for parameter vectors P (k, 13) and alphas (k,): (N (k, 2, 2), sv (k, 2))."""
-    return _evaluate(np.ascontiguousarray(alphas, dtype=np.float64), P)
 
 
 def sv_sweep(params, R, alpha):

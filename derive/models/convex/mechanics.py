@@ -3,7 +3,7 @@
 Masses and lengths as the compass model (derive/models/compass.py): hip point
 mass m_H, leg point masses m on the leg axis at a from the leg's lower end, leg
 inertia I about that mass, leg length l.  The sole is that of
-derive/convex_sole.py: s(psi) = l d + e f + int_0^psi rho(u)(cos u f - sin u d) du
+derive/models/convex/sole.py: s(psi) = l d + e f + int_0^psi rho(u)(cos u f - sin u d) du
 with rho = rho0 + rho1 psi + rho2 psi^2, psi the leg's tilt from the ground
 normal (psi = theta - gamma), for psi in [psi_heel, psi_toe].
 
@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.convex_sole import arc, e, hip_height, hip_run, l, offset_arc_height, radius, rho0, rho1, rho2, sole_d, sole_f
+from derive.models.convex.sole import arc, e, hip_height, hip_run, l, offset_arc_height, radius, rho0, rho1, rho2, sole_d, sole_f
 from derive.mechanics import N_DIR, T_DIR, christoffel, contact_force, gamma, kinetic_energy, unit
 
 th1, th2, dth1, dth2, ddth1, ddth2 = sp.symbols("th1 th2 dth1 dth2 ddth1 ddth2", real=True)
@@ -251,35 +251,3 @@ def impact_blocks(Mbar, H, Hp):
 def level(ex):
     """ex on level ground with theta = psi: the blocks are rotation invariant, so blocks(theta, gamma) = level(psi)."""
     return ex.subs({th1: psi1, th2: psi2}).subs(gamma, 0)
-
-
-# ---------------------------------------------------------------- kernels
-TITLE = "Compass biped with general convex feet (offset arcs, variable curvature, finite soles): stance and heel-strike kernels."
-POINT_NAMES = (
-    "stance_foot",  # the stance contact point, on the ground
-    "hip",
-    "stance_mass",
-    "swing_mass",
-    "swing_foot",  # the swing sole's lowest point s(clamp(theta2 - gamma, psi_heel, psi_toe))
-    "stance_centre",  # centres of curvature of the soles at those two points
-    "swing_centre",
-    "stance_ref",  # the extended-coordinate reference points (l - rho0) d + e f
-    "swing_ref",
-)
-
-
-def layout() -> dict:
-    """Parameter, state and landmark layouts of generated/convex.py (field names of ConvexFootParams)."""
-    from derive.codegen import layout as make
-
-    fields = ("m_H", "m", "l", "a", "e", "rho0", "rho1", "rho2", "psi_heel", "psi_toe", "g", "gamma", "I")
-    units = ("kg", "kg", "m", "m", "m", "m", "m/rad", "m/rad^2", "rad", "rad", "m/s^2", "rad", "kg m^2")
-    state = [("theta1", "rad"), ("theta2", "rad"), ("dtheta1", "rad/s"), ("dtheta2", "rad/s")]
-    return make(list(zip(fields, units)), state, POINT_NAMES)
-
-
-def kernels():
-    """Every kernel of generated/convex.py, in file order (derive/convex_kernels.py)."""
-    from derive.convex_kernels import build
-
-    return build()

@@ -1,4 +1,4 @@
-"""Search starts, anchors, walk problems and capabilities of the convex-foot model (models/convex.py)."""
+"""Search starts, anchors, walk problems and capabilities of the convex-foot model (model.py)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 
-from semifoot_gen.impact import convex as IC
+from semifoot_gen.models.convex import impact as IC
 from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
+from semifoot_gen.models.base import FootShape
 
 UNBOUNDED = dict(psi_heel=-0.5 * math.pi, psi_toe=0.5 * math.pi)
 
@@ -45,7 +46,7 @@ def walk_problems(params) -> list:
 
 def landmarks(th, p):
     """(points, X_g, Z_g) at leg angles th: the rolling kernels, or the pivot ones past a sole end."""
-    from semifoot_gen._kernels import convex as K
+    from semifoot_gen.models.convex.kernels import K
 
     psi = th[0] - p[K.P_GAMMA]
     c1 = min(p[K.P_PSI_TOE], max(p[K.P_PSI_HEEL], psi))
@@ -57,8 +58,25 @@ def landmarks(th, p):
     return P, K.com_x_pivot(th, c1, p), K.com_z_pivot(th, c1, p)
 
 
+def _default_shape_params():
+    from semifoot_gen.models.convex.params import ConvexFootParams
+
+    return ConvexFootParams(rho0=0.4)
+
+
+def _plot_soles(feet, stem, title=""):
+    from semifoot_gen.models.convex.sole_figure import plot_soles
+
+    return plot_soles(feet, stem, title)
+
+
+SHAPE = FootShape(("e", "rho0", "rho1", "rho2", "psi_toe"), _default_shape_params,
+                  lambda p: p.replace(e=0.0, rho1=0.0, rho2=0.0, **UNBOUNDED), _plot_soles)
+
+
 def capabilities() -> dict:
     return {
+        "foot_shape": SHAPE,
         "heel_strike": IC.heel_strike,
         "impact_matrix": IC.impact_matrix,
         "impact_singular_values": IC.impact_singular_values,

@@ -1,4 +1,4 @@
-"""The kneed biped's flow core, shared by the model (kneed.py) and its exact derivatives (_kneed_jac.py).
+"""The kneed biped's flow core, shared by the model (model.py) and its exact derivatives (jac.py).
 
 Indices and codes of the model, the hip torque u_H of the controller vector
 and the accelerations of the free (3 dof) and locked (th3 = th2 imposed)
@@ -12,7 +12,7 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K
 from semifoot_gen.hybrid import layout as L
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), two-link impact params (KC.N_PARAMS)]

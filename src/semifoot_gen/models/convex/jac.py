@@ -1,4 +1,4 @@
-"""Exact derivatives of the convex-foot model (models/convex.py): flow_jac, jump_jac, section_jac of hybrid/layout.py.
+"""Exact derivatives of the convex-foot model (model.py): flow_jac, jump_jac, section_jac of hybrid/layout.py.
 
 Everything is the chain rule over generated kernels (derive/convex_jac.py), so
 the derivatives are those of the functions the model runs, to rounding:
@@ -22,7 +22,7 @@ kernel; section_jac leaves the parameter columns NaN), flow_jac_wide,
 jump_jac_wide, section_jac_wide also the parameter columns (when the matrix is
 wider than n) and the energy change's row.
 Contacts: a sole parameter is free (theta - gamma, code FREE) or clamped at
-an end (HEEL_END: psi_heel, TOE_END: psi_toe); see models/_convex_contact.py.
+an end (HEEL_END: psi_heel, TOE_END: psi_toe); see contact.py.
 """
 
 from __future__ import annotations
@@ -32,15 +32,15 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import convex as K
+from semifoot_gen.models.convex.kernels import K
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
-from semifoot_gen.impact import convex as IC
-from semifoot_gen.models._convex_contact import (
+from semifoot_gen.models.convex import impact as IC
+from semifoot_gen.models.convex.contact import (
     chain_contact, chain_contact_p, clamp_code, landing_code, mode_code, reduced_grad, reduced_grad_p,
 )
-from semifoot_gen.models._convex_flow import (
+from semifoot_gen.models.convex.flow import (
     BELOW_TOL, NP, ROLLING, TH1, TH2, TOE, W1, W2, accel, contact_of, strike_gap, switch_gap,
 )
 

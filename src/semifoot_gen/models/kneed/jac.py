@@ -27,13 +27,13 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
-from semifoot_gen.impact import knee as ks
-from semifoot_gen.impact import two_link
-from semifoot_gen.models._kneed_flow import FREE, NP, TH1, TH2, TH3, W1, W2, W3, accel, next_free
+from semifoot_gen.models.kneed import knee_strike as ks
+from semifoot_gen.models.compass import impact as two_link
+from semifoot_gen.models.kneed.flow import FREE, NP, TH1, TH2, TH3, W1, W2, W3, accel, next_free
 
 N = K.N_STATE
 N_DU = 2 * K.N_DOF + NP + 1  # d u_H / d[theta, dtheta, p[:NP], C_GAIN]

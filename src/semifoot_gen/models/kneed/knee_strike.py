@@ -28,10 +28,10 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K
 from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.impact.two_link import HeelStrike, heel_strike_core
+from semifoot_gen.models.compass.impact import HeelStrike, heel_strike_core
 
 KNEE_TOL = 1e-8  # rad (and rad/s, relative to the rates' size): how closely th3 = th2 must hold at an impact
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
-import numpy as np
-
-from semifoot_gen.params import CompassParams, checked_new, validate
+from semifoot_gen.models.compass.params import CompassParams
+from semifoot_gen.models.params_base import Params
 
 
 @dataclasses.dataclass(frozen=True)
-class KneedParams:
+class KneedParams(Params):
     """Kneed biped with semicircular feet (Sec. II-C, Fig. 2).
 
     Field   default  unit     valid range           meaning
@@ -46,7 +46,8 @@ class KneedParams:
     lists every problem, unknown field names included.
     """
 
-    __new__ = checked_new  # unknown names -> ParameterError (not a bare TypeError)
+    UNITS: ClassVar[dict] = {"m_H": "kg", "m2": "kg", "m3": "kg", "l2": "m", "l3": "m", "b2": "m", "b3": "m", "R": "m",
+                             "g": "m/s^2", "gamma": "rad"}
 
     m_H: float = 10.0
     m2: float = 3.5
@@ -58,9 +59,6 @@ class KneedParams:
     R: float = 0.0
     g: float = 9.81
     gamma: float = 0.0
-
-    def __post_init__(self):
-        validate(self, KNEED_RULES)
 
     # ---------------------------------------------------------------- derived
     @property
@@ -98,19 +96,6 @@ class KneedParams:
         """
         return CompassParams(m_H=self.m_H, m=self.m1, l=self.l1, a=self.a1, R=self.R, g=self.g, gamma=self.gamma, I=self.I1)
 
-    def replace(self, **changes) -> "KneedParams":
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
-
-    def vector(self) -> np.ndarray:
-        """Kernel parameter vector in the generated layout (generated/kneed.py: PARAM_FIELDS)."""
-        from semifoot_gen._kernels import kneed as K
-
-        return np.array([float(getattr(self, f)) for f in K.PARAM_FIELDS])
-
-    def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
 
 _LINKS = ("m2", "m3", "l2", "l3", "b2", "b3")
 
@@ -119,7 +104,7 @@ def _links_ok(p) -> bool:
     return p.m2 >= 0 and p.m3 > 0 and p.l2 > 0 and p.l3 > 0 and 0 <= p.b2 <= p.l2 and 0 < p.b3 <= p.l3
 
 
-KNEED_RULES = (
+KneedParams.RULES = (
     (("m_H",), lambda p: p.m_H > 0, "m_H={m_H} must be > 0 kg"),
     (("m2",), lambda p: p.m2 >= 0, "m2={m2} must be >= 0 kg"),
     (("m3",), lambda p: p.m3 > 0, "m3={m3} must be > 0 kg (a massless shank makes the free-knee inertia matrix singular)"),

@@ -1,4 +1,4 @@
-"""The convex-foot model's contacts and heel-strike guard gradient, shared by its exact derivatives (_convex_jac.py).
+"""The convex-foot model's contacts and heel-strike guard gradient, shared by its exact derivatives (jac.py).
 
 A sole parameter c (the contact s(c) on the sole) is free (theta - gamma, code
 FREE) or clamped at an end (HEEL_END: psi_heel, TOE_END: psi_toe), as
@@ -16,9 +16,9 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import convex as K
+from semifoot_gen.models.convex.kernels import K
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.models._convex_flow import HEEL, NP, TOE
+from semifoot_gen.models.convex.flow import HEEL, NP, TOE
 
 FREE, HEEL_END, TOE_END = 0, 1, 2
 

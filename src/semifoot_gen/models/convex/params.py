@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
-import numpy as np
-
-from semifoot_gen.params import validate
+from semifoot_gen.models.params_base import Params
 
 HALF_PI = math.pi / 2
 
 
 @dataclasses.dataclass(frozen=True)
-class ConvexFootParams:
+class ConvexFootParams(Params):
     """Compass biped whose feet are the convex soles (derive/models/convex.py).
 
     Field     default  unit      valid range               meaning
@@ -67,10 +66,12 @@ class ConvexFootParams:
     gamma: float = 0.0
     I: float = 0.0
 
-    ALIASES = {"R": "rho0"}  # accepted by replace() and the CLI's -p (a class constant, not a field)
+    UNITS: ClassVar[dict] = {"m_H": "kg", "m": "kg", "l": "m", "a": "m", "e": "m", "rho0": "m", "rho1": "m/rad",
+                             "rho2": "m/rad^2", "psi_heel": "rad", "psi_toe": "rad", "g": "m/s^2", "gamma": "rad",
+                             "I": "kg m^2"}
 
-    def __post_init__(self):
-        validate(self, _convex_problems)
+    def problems(self) -> list[str]:
+        return _convex_problems(self)
 
     @property
     def b(self) -> float:
@@ -90,31 +91,6 @@ class ConvexFootParams:
     def radius(self, psi):
         """Radius of curvature rho(psi) [m]."""
         return self.rho0 + self.rho1 * psi + self.rho2 * psi * psi
-
-    @property
-    def R(self) -> float:
-        """The paper's foot radius: an alias of rho0 [m], so the R-based analyses (gait_map, speed_decomposition,
-        continuation in "R", sv_sweep) run on this model too."""
-        return self.rho0
-
-    def replace(self, **changes) -> "ConvexFootParams":
-        """A copy with some fields changed (validated again); R is an alias of rho0."""
-        if "R" in changes:
-            if "rho0" in changes:
-                from semifoot_gen.errors import ParameterError
-
-                raise ParameterError("give R or rho0, not both (R is an alias of rho0)")
-            changes["rho0"] = changes.pop("R")
-        return dataclasses.replace(self, **changes)
-
-    def vector(self) -> np.ndarray:
-        """Kernel parameter vector, in the order of the generated layout (generated/convex.py: PARAM_FIELDS)."""
-        from semifoot_gen._kernels import convex as K
-
-        return np.array([getattr(self, f) for f in K.PARAM_FIELDS], dtype=np.float64)
-
-    def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
 
 
 def min_radius(p: ConvexFootParams) -> float:

@@ -35,9 +35,9 @@ code 3 (toe_pivot), 4 (heel_pivot), 5 (sole_roll).  Section: just after the
 heel-strike, on the guard: x = (theta1+, dtheta1+, dtheta2+), theta2+ from
 impact/convex.py: solve_theta2.
 
-The stance dynamics and the guard components are in models/_convex_flow.py,
+The stance dynamics and the guard components are in flow.py,
 shared with the exact derivatives (flow_jac, jump_jac, section_jac of
-hybrid/layout.py) in models/_convex_jac.py.
+hybrid/layout.py) in jac.py.
 """
 
 from __future__ import annotations
@@ -47,21 +47,20 @@ import math
 import numba as nb
 import numpy as np
 
-from semifoot_gen._kernels import convex as K
-from semifoot_gen.convex_params import ConvexFootParams
+from semifoot_gen.models.convex.kernels import K
+from semifoot_gen.models.convex.params import ConvexFootParams
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.impact import convex as IC
-from semifoot_gen.models import _convex_info as INFO
-from semifoot_gen.models._convex_flow import (  # noqa: F401  (the model's names, shared with _convex_jac)
+from semifoot_gen.models.convex import impact as IC
+from semifoot_gen.models.convex import info as INFO
+from semifoot_gen.models.convex.flow import (  # noqa: F401  (the model's names, shared with jac)
     BELOW_TOL, EV_ARMED, EV_HEEL, EV_ROLL, EV_TOE, HALF_PI, HEEL, NP, ROLLING, TH1, TH2, TOE, W1, W2,
     accel, contact_of, hip_torque, mode_of, strike_gap, switch_gap,
 )
-from semifoot_gen.models._convex_jac import (
+from semifoot_gen.models.convex.jac import (
     flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac, section_jac_wide,
 )
-from semifoot_gen.models.base import HybridModel
-from semifoot_gen.models.registry import register
+from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational, two_leg_half_angle
 
 
 def rhs(mode, t, y, p, c, dy):
@@ -160,8 +159,9 @@ MODEL = HybridModel(
     kernels=K,
     modes=("rolling", "toe_pivot", "heel_pivot"),
     events=("heel_strike", "heel_strike", "heel_strike"),
-    flow=(rhs, guard, check, reset, to_full, to_section, output),
+    flow=Flow(rhs, guard, check, reset, to_full, to_section, output),
     n_section=3,
+    section_names=("theta1", "dtheta1", "dtheta2"),
     n_aux=6,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit", L.NO_EVENT + ROLLING: "no_heel_strike",
               L.NO_EVENT + TOE: "no_heel_strike", L.NO_EVENT + HEEL: "no_heel_strike",
@@ -171,13 +171,16 @@ MODEL = HybridModel(
     guesses=INFO.guesses,
     anchors=INFO.anchors,
     walk_problems=INFO.walk_problems,
-    R_max=lambda params: params.l,  # R is ConvexFootParams' alias of rho0
+    foot_field="rho0",
+    R_max=lambda params: params.l,
+    # lambda_I in the two-link order: hip X, Z, contact X, Z
+    geometry=StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (2, 3)),
+    map_axes=MapAxes(("rho0", 0.0, lambda p: 0.9 * p.l, 10), ("phi", 0.005, 0.03, 6)),
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
     capabilities=INFO.capabilities(),
     event_kind=event_kind,
     landmarks=INFO.landmarks,
     description="compass biped with general convex feet: offset arcs, variable curvature, finite soles",
-    variational=(flow_jac, jump_jac, section_jac),
-    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac_wide),
+    variational=Variational(flow_jac, jump_jac, section_jac),
+    wide_variational=Variational(flow_jac_wide, jump_jac_wide, section_jac_wide),
 )
-register(MODEL)

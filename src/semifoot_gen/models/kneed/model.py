@@ -28,9 +28,9 @@ legs swap and the new swing knee is free but straight, th3+ = th2+.
 the ground instead of stopping: Fig. 4 needs the clearance curve of gaits
 that lose clearance.  It is never the default.
 
-The flow core (hip torque, accelerations) is in _kneed_flow.py; the exact
+The flow core (hip torque, accelerations) is in flow.py; the exact
 derivatives (``variational``: flow, event and section Jacobians, from the
-derivation's derivative kernels) in _kneed_jac.py.
+derivation's derivative kernels) in jac.py.
 """
 
 from __future__ import annotations
@@ -39,22 +39,20 @@ import math
 
 import numpy as np
 
-from semifoot_gen._kernels import compass as KC
-from semifoot_gen._kernels import kneed as K
+from semifoot_gen.models.kneed.kernels import K
 from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.impact import knee as ks
-from semifoot_gen.impact import two_link
-from semifoot_gen.impact.two_link import heel_strike_core
-from semifoot_gen.kneed_params import KneedParams
-from semifoot_gen.models._kneed_flow import (  # noqa: F401  (hip_torque, accel: part of this model's API)
+from semifoot_gen.models.kneed import knee_strike as ks
+from semifoot_gen.models.compass import impact as two_link
+from semifoot_gen.models.compass.impact import heel_strike_core
+from semifoot_gen.models.kneed.params import KneedParams
+from semifoot_gen.models.kneed.flow import (  # noqa: F401  (hip_torque, accel: part of this model's API)
     FREE, LOCKED, NP, RESET_SINGULAR, TH1, TH2, TH3, W1, W2, W3, accel, hip_torque, next_free,
 )
-from semifoot_gen.models._kneed_jac import flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac
+from semifoot_gen.models.kneed.jac import flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac
 from semifoot_gen.models._starts import section_starts
-from semifoot_gen.models.base import HybridModel, ModelOption
-from semifoot_gen.models.registry import register
+from semifoot_gen.models.base import Flow, HybridModel, MapAxes, ModelOption, StepGeometry, Variational, two_leg_half_angle
 
 HALF_PI = 0.5 * math.pi
 C_SCUFF_TOL, C_ALLOW = L.C_MODEL, L.C_MODEL + 1
@@ -145,7 +143,7 @@ def output(mode, t, y, p, c, out):
 # ------------------------------------------------------------------ description
 def engine_vector(params, impact_params) -> np.ndarray:
     hp = impact_params.heel_strike_params()
-    return np.concatenate([MODEL.vector(params), np.array([getattr(hp, f) for f in KC.PARAM_FIELDS], float)])
+    return np.concatenate([MODEL.vector(params), hp.vector()])
 
 
 def guesses(params, controller) -> list:
@@ -185,10 +183,11 @@ MODEL = HybridModel(
     kernels=K,
     modes=("free_knee", "locked_knee"),
     events=("knee_strike", "heel_strike"),
-    flow=(rhs, guard, check, reset, to_full, to_section, output),
-    variational=(flow_jac, jump_jac, section_jac),
-    wide_variational=(flow_jac_wide, jump_jac_wide, section_jac),
+    flow=Flow(rhs, guard, check, reset, to_full, to_section, output),
+    variational=Variational(flow_jac, jump_jac, section_jac),
+    wide_variational=Variational(flow_jac_wide, jump_jac_wide, section_jac),
     n_section=3,
+    section_names=("theta1", "dtheta1", "dtheta2"),  # just after heel-strike: theta2 = 2 gamma - theta1, knee straight
     n_aux=5,
     statuses={L.FAILED: "integration_failed", L.STEP_LIMIT: "step_limit",
               L.NO_EVENT + FREE: "knee_never_extends", L.NO_EVENT + LOCKED: "no_heel_strike",
@@ -202,7 +201,11 @@ MODEL = HybridModel(
     options=(ModelOption("scuff_tol", 1e-9, "depth [m] below the ground at which the swing sole scuffs", _scuff_tol),
              ModelOption("allow_scuff", False, "walk on through scuffs (recorded) instead of stopping", _allow)),
     check_state=_check_state,
+    foot_field="R",
     R_max=lambda params: params.l3,
+    # the heel-strike's impulse record is the two-link model's lambda_I (hip X, Z, contact X, Z)
+    geometry=StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (2, 3)),
+    map_axes=MapAxes(("R", 0.0, lambda p: 0.9 * p.l3, 10), ("phi", 0.005, 0.03, 6)),
     links=(("stance_foot", "stance_knee"), ("stance_knee", "hip"), ("hip", "swing_knee"), ("swing_knee", "swing_foot")),
     capabilities={
         "heel_strike": ks.kneed_heel_strike,
@@ -211,6 +214,6 @@ MODEL = HybridModel(
         "clearance": True,
         **two_link.capabilities(lambda params: params.heel_strike_params(), lambda params: params.l3),
     },
+    exports={"KneeStrike": ks.KneeStrike},
     description="kneed biped with semicircular feet (Fig. 2)",
 )
-register(MODEL)
