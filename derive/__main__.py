@@ -33,7 +33,7 @@ def derive_sources_hash() -> str:
 
 
 def model_scripts() -> list[str]:
-    """The model scripts, sorted: derive/models/NAME.py or a package derive/models/NAME/; each writes generated/NAME.py."""
+    """The model scripts, sorted: derive/models/NAME.py, or a package derive/models/NAME/ with script.py; each writes generated/NAME.py."""
     here = DERIVE_DIR / "models"
     files = [p.stem for p in here.glob("*.py") if p.stem != "__init__"]
     packages = [p.parent.name for p in here.glob("*/__init__.py")]
@@ -48,8 +48,9 @@ def _modules() -> dict[str, str]:
 
     out = {}
     for name in model_scripts():
-        mod = importlib.import_module(f"derive.models.{name}")
-        where = f"derive/models/{name}" + ("/" if (DERIVE_DIR / "models" / name).is_dir() else ".py")
+        package = (DERIVE_DIR / "models" / name).is_dir()  # a package's script is its script.py
+        mod = importlib.import_module(f"derive.models.{name}" + (".script" if package else ""))
+        where = f"derive/models/{name}" + ("/" if package else ".py")
         out[f"{name}.py"] = codegen.emit_module(where, mod.TITLE, mod.kernels(), mod.layout())
     return out
 

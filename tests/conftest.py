@@ -10,7 +10,7 @@ settings.register_profile(
 )
 settings.load_profile("semifoot")
 
-from semifoot_gen import CompassParams  # noqa: E402
+from semifoot_gen import CompassParams  # noqa: E402  # noqa: E402
 
 
 @pytest.fixture

@@ -20,6 +20,8 @@ import pytest
 from semifoot_gen import CompassParams, InputError, ParameterError, UVPDW, atlas, gait_map, open_atlas
 
 # gait_map's options, written out here (not imported) so both sides get exactly these
+
+# gait_map's options, written out here (not imported) so both sides get exactly these
 OPTS = dict(rtol=1e-10, atol=1e-12, tol=1e-9, settle_steps=10)
 R = [0.0, 0.3, 0.6]
 PHI = [0.005, 0.015, 0.03, 0.045]
@@ -176,7 +178,7 @@ def test_an_invalid_point_is_recorded_not_fatal():
 
 
 def test_cli_resume_summary_plot_and_errors(reference, tmp_path, capsys):
-    from semifoot_gen import cli
+    from semifoot_gen.cli import main as cli
 
     path, ds = reference
     argv = ["atlas", "--axis", "R=0,0.3,0.6", "--axis", "phi=0.005,0.015,0.03,0.045", "--store", str(path)]

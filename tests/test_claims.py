@@ -7,7 +7,9 @@ import types
 
 import numpy as np
 
-from semifoot_gen import claims, outputs, printed
+from semifoot_gen.reporting import claims
+from semifoot_gen.reporting import outputs
+from semifoot_gen.reporting import printed
 from semifoot_gen.models.compass.params import CompassParams
 
 R5 = np.linspace(0.0, 1.0, 11)

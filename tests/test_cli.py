@@ -8,7 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from semifoot_gen import cli, outputs
+from semifoot_gen.cli import main as cli
+from semifoot_gen.reporting import outputs
 from semifoot_gen.models.compass.params import CompassParams
 
 
@@ -150,7 +151,7 @@ def test_paper_quick(tmp_path, capsys):
         assert (o / name).is_file(), name
     js, js_meta = outputs.load_json(o / "claims.json")
     assert js_meta["options"]["quick"] is True
-    from semifoot_gen import claims
+    from semifoot_gen.reporting import claims
 
     # a verdict computed on a coarse quick grid says so; a claim whose inputs are the same in both runs does not
     assert all(bool(c.get("quick_grid")) == (c["id"] in claims.quick_inputs()) for c in js)

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from semifoot_gen import (ConvexFootParams, InputError, Passive, UVPDW, cli, continuation, contact_check, find_gait,
+from semifoot_gen.cli import main as cli
+from semifoot_gen import (ConvexFootParams, InputError, Passive, UVPDW, continuation, contact_check, find_gait,
                           impact_singular_values, optimise_foot, shape_sweep)
 from semifoot_gen.models.registry import models
 

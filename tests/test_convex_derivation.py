@@ -297,7 +297,7 @@ def test_kernels_equal_lambdify_of_their_expressions():
     """Each generated kernel against sympy.lambdify of the expression it was emitted from."""
     import sympy as sp
 
-    from derive.convex_kernels import build
+    from derive.models.convex.kernels import build
 
     rng = np.random.default_rng(5)
     for k in build():

@@ -285,7 +285,7 @@ def test_ground_impulse_is_the_momentum_change():
     import math
 
     from semifoot_gen import CompassParams, Passive, find_gait, simulate
-    from semifoot_gen.dynamics import points
+    from semifoot_gen.analysis.dynamics import points
 
     p = CompassParams(R=0.2, gamma=math.radians(3))
     g = find_gait(p, Passive())

@@ -8,7 +8,7 @@ from conftest import compass_params
 from semifoot_gen import (
     CompassParams, InputError, heel_strike, impact_matrix, impact_singular_values, sv_sweep,
 )
-from semifoot_gen import printed
+from semifoot_gen.reporting import printed
 from semifoot_gen.models.compass.kernels import K as K
 from semifoot_gen.impact import closed_form_alpha0, closed_form_R_eq_l
 

@@ -89,8 +89,8 @@ def test_simulation_of_the_gait_repeats_it(case):
 
 def test_continuation_and_map(case):
     model, params, ctrl, g = case
-    R = float(params.R)
-    fam = sg.continuation(params, ctrl, "R", [R, R * 0.97, R * 0.94], guess=g)
+    R = model.foot_size(params)
+    fam = sg.continuation(params, ctrl, model.foot_field, [R, R * 0.97, R * 0.94], guess=g)
     assert fam.converged.all() and fam.states.shape == (3, model.n_state)
     fam2 = sg.continuation(params, ctrl, "phi", [ctrl.phi, ctrl.phi * 1.05], guess=g)
     assert fam2.converged.all()
@@ -115,7 +115,7 @@ def test_contact_check_and_forces(case):
 
 def test_speed_decomposition_runs(case):
     model, params, ctrl, g = case
-    R = float(params.R)
+    R = model.foot_size(params)
     sd = sg.speed_decomposition(params, ctrl, [R * 0.95, R], R_ref=R * 0.9)
     assert np.isfinite(sd.speed_full).all() and np.isfinite(sd.speed_stance).all()
     np.testing.assert_allclose(sd.speed_full[-1], g.speed, rtol=1e-8)
@@ -141,7 +141,7 @@ def test_missing_capability_is_one_clear_error(model):
 
 @pytest.mark.parametrize("model", MODELS, ids=IDS)
 def test_cli_subcommands_take_the_model(model, tmp_path, capsys):
-    from semifoot_gen import cli
+    from semifoot_gen.cli import main as cli
 
     params, ctrl = anchor(model)
     R = f"{params.R:g}"

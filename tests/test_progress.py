@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from semifoot_gen import CompassParams, InputError, UVPDW, continuation, sv_sweep
-from semifoot_gen import cli
+from semifoot_gen.cli import main as cli
 
 
 class Terminal(io.StringIO):

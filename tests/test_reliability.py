@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semifoot_gen import _cache, _checks, cli, outputs
+from semifoot_gen import _cache, _checks, cli
+from semifoot_gen.reporting import outputs
 from semifoot_gen.errors import InputError, OutputError, ParameterError
 from semifoot_gen.models.kneed.params import KneedParams
 from semifoot_gen.models.compass.params import CompassParams
@@ -36,7 +37,7 @@ def run(capsys, *argv):
 # ------------------------------------------------------------------ atomic files
 WRITER = textwrap.dedent("""
     import sys, numpy as np
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
     path, kind, seed, loops = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
     a = np.random.default_rng(seed).random(int(sys.argv[5]))
     print("ready", flush=True)

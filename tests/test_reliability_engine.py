@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from semifoot_gen import claims, outputs
+from semifoot_gen.reporting import claims
+from semifoot_gen.reporting import outputs
 from semifoot_gen.analysis.contact import contact_check, contact_forces
 from semifoot_gen.analysis.continuation import continuation
 from semifoot_gen.analysis.gait import find_gait, floquet_multipliers

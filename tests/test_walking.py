@@ -12,7 +12,7 @@ from semifoot_gen.controllers import UVPDW, Passive
 from semifoot_gen.errors import InputError, ParameterError
 from semifoot_gen.errors import WalkingError
 from semifoot_gen.analysis.simulate import simulate
-from semifoot_gen.models.compass import accel as compass_accel
+from semifoot_gen.models.compass.model import accel as compass_accel
 
 GAMMA = math.radians(3.0)
 # A post-impact state near the passive gait of Table I at 3 degrees (R = 0).

@@ -34,7 +34,7 @@ def test_an_unknown_model_is_refused_before_any_work():
 
 
 def test_cli_refuses_a_bad_process_count(capsys):
-    from semifoot_gen.cli import main
+    from semifoot_gen.cli.main import main
 
     assert main(["warm", "--processes", "0"]) == 2
     assert "--processes must be >= 1" in capsys.readouterr().err

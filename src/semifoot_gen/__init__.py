@@ -17,11 +17,11 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "semifoot_gen.errors": ["CapabilityError", "InputError", "InputTypeError", "KernelManifestError", "ParameterError",
                             "WalkingError"],
-    "semifoot_gen.shape": ["shape_sweep"],
-    "semifoot_gen.optimise": ["FootOptimum", "optimise_foot"],
+    "semifoot_gen.analysis.shape": ["shape_sweep"],
+    "semifoot_gen.analysis.optimise": ["FootOptimum", "optimise_foot"],
     "semifoot_gen.models.registry": ["model_of", "model_named", "models"],
     "semifoot_gen.models.params_base": ["Params"],
-    "semifoot_gen.dynamics": [
+    "semifoot_gen.analysis.dynamics": [
         "acceleration", "bias", "com_x", "com_x_dot", "contact_force", "energy", "gravity", "mass_matrix", "points",
     ],
     "semifoot_gen.impact": ["HeelStrike", "heel_strike", "impact_matrix", "impact_singular_values",

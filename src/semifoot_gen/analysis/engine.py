@@ -13,7 +13,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen.controllers import controller_vector
+from semifoot_gen.controllers import CONTROLLERS, controller_vector
 from semifoot_gen.errors import InputError, InputTypeError, ParameterError
 from semifoot_gen.hybrid import loop as LP
 from semifoot_gen.hybrid import variational as V
@@ -81,6 +81,8 @@ def prepare(params, controller, *, impact_params=None, t_max=10.0, rtol=1e-10, a
     ip = params if impact_params is None else impact_params
     if type(ip) is not model.params_class:
         raise InputTypeError(f"impact_params must be {model.params_class.__name__} like params; got {type(ip).__name__}")
+    if type(controller) in CONTROLLERS:
+        model.check_controller(controller)
     problems = [] if model.walk_problems is None else model.walk_problems(params)
     if impact_params is not None and model.walk_problems is not None:
         problems += [f"impact_params: {q}" for q in model.walk_problems(ip)]

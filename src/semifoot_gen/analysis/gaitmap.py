@@ -23,7 +23,8 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 import numpy as np
 
-from semifoot_gen import _checks, outputs
+from semifoot_gen import _checks
+from semifoot_gen.reporting import outputs
 from semifoot_gen.analysis.continuation import continuation, error_gait, set_parameter  # noqa: F401  (continuation: re-exported)
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.controllers import UVPDW, Passive

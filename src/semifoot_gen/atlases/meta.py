@@ -37,7 +37,7 @@ def versions() -> dict:
         except importlib.metadata.PackageNotFoundError:
             out[name] = None
     try:  # the kernel manifest (SymPy version, derive-source hash), if this layout still provides it
-        from semifoot_gen.outputs import toolchain
+        from semifoot_gen.reporting.outputs import toolchain
 
         out.update({k: v for k, v in toolchain().items() if k.startswith("kern")})
     except Exception:  # noqa: BLE001  (versions are a record, never a reason to fail)

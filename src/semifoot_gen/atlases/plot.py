@@ -71,7 +71,7 @@ def atlas_plot(ds, x: str, y: str, sel: dict | None = None, out=None):
     where = ", ".join(f"{k} = {v:.6g}" for k, v in picks.items())
     fig.suptitle(ds.attrs.get("title", "gait atlas") + (f" (slice {where})" if where else ""))
     if out is not None:
-        from semifoot_gen.outputs import atomic_path
+        from semifoot_gen.reporting.outputs import atomic_path
 
         with atomic_path(out) as tmp:  # a reader sees the old complete image or the new one
             fig.savefig(tmp, dpi=120)

@@ -92,3 +92,15 @@ def sym2_eigvals(n11, n12, n22):
     # det / s1 avoids the cancellation of mean - r when sigma2 << sigma1.
     s2 = (n11 * n22 - n12 * n12) / s1 if s1 > 0.0 else mean - r
     return s1, s2
+
+
+def trailing_foot_velocity(params, theta_minus, dtheta_plus, kernels) -> np.ndarray:
+    """Velocity (X, Z) [m/s] of the trailing foot centre just after heel-strike, dq+ = H+ w+ (stance frame).
+
+    theta_minus: pre-impact [theta1, theta2]; dtheta_plus: post-impact rates with the legs swapped (Impacts);
+    kernels: the generated module whose post_impact_basis H+(q) the params belong to (q of eq. 9).
+    """
+    Hp = np.empty((6, 2))
+    kernels.post_impact_basis(np.ascontiguousarray(theta_minus, dtype=np.float64), params.vector(), Hp)
+    w = np.asarray(dtheta_plus, float)[::-1]  # extended order: old stance leg (now swing), landing leg
+    return (Hp @ w)[[kernels.Q_X1, kernels.Q_Z1]]

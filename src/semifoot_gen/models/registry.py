@@ -1,9 +1,9 @@
 """The one list of models: built-in model packages and models other packages declare.
 
-A model is a package ``semifoot_gen.models.NAME`` whose ``__init__`` exposes
-``MODEL`` (a :class:`~semifoot_gen.models.base.HybridModel`); the registry
-imports every such package on first use, so a new built-in model is one new
-package here (plus its derive script).  Other installed packages add models
+A model is a package ``semifoot_gen.models.NAME`` whose ``model`` module
+holds ``MODEL`` (a :class:`~semifoot_gen.models.base.HybridModel`); the
+registry imports every such package's model module on first use, so a new
+built-in model is one new package here (plus its derive script).  Other installed packages add models
 under the entry-point group ``semifoot_gen.models`` (as xarray finds its I/O
 backends): each entry point loads to a HybridModel, or to a module holding
 ``MODEL``::
@@ -70,7 +70,8 @@ def _load() -> None:
         if _LOADED:
             return
         for name in builtin_names():
-            register(_model_from(importlib.import_module(f"{__package__}.{name}"), f"{__package__}.{name}"))
+            where = f"{__package__}.{name}.model"
+            register(_model_from(importlib.import_module(where), where))
         for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
             try:
                 model = _model_from(ep.load(), f"entry point {ep.name} = {ep.value}")

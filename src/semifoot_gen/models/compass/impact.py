@@ -30,7 +30,9 @@ from semifoot_gen import _checks
 from semifoot_gen.models.compass.kernels import K
 from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import small as SM
-from semifoot_gen.impact.algebra import HeelStrike, n_from_blocks, place_rows, sym2_eigvals, sym2_pinv  # noqa: F401
+from semifoot_gen.impact.algebra import (  # noqa: F401  (place_rows: the models' jump rows)
+    HeelStrike, n_from_blocks, place_rows, sym2_eigvals, sym2_pinv, trailing_foot_velocity,
+)
 from semifoot_gen.models.compass.sv_grid import N_ENTRIES, coeff_row, poly, sv_grid
 
 HALF_PI = 0.5 * math.pi
@@ -292,18 +294,6 @@ def closed_form_alpha0(params) -> float:
     return float(kernel(hp.vector()))
 
 
-def trailing_foot_velocity(params, theta_minus, dtheta_plus, kernels=K) -> np.ndarray:
-    """Velocity (X, Z) [m/s] of the trailing foot centre just after heel-strike, dq+ = H+ w+ (stance frame).
-
-    theta_minus: pre-impact [theta1, theta2]; dtheta_plus: post-impact rates with the legs swapped (Impacts);
-    kernels: the generated module whose post_impact_basis H+(q) the params belong to (q of eq. 9).
-    """
-    Hp = np.empty((6, 2))
-    kernels.post_impact_basis(np.ascontiguousarray(theta_minus, dtype=np.float64), params.vector(), Hp)
-    w = np.asarray(dtheta_plus, float)[::-1]  # extended order: old stance leg (now swing), landing leg
-    return (Hp @ w)[[kernels.Q_X1, kernels.Q_Z1]]
-
-
 def capabilities(impact_model, R_max) -> dict:
     """The impact capabilities of a model whose heel-strike is the two-link model ``impact_model(params)``.
 
@@ -320,5 +310,5 @@ def capabilities(impact_model, R_max) -> dict:
         "sv_sweep": sweep,
         "closed_form_R_eq_l": lambda params, alpha: closed_form_R_eq_l(impact_model(params), alpha),
         "closed_form_alpha0": lambda params: closed_form_alpha0(impact_model(params)),
-        "trailing_foot_velocity": lambda params, th, dthp: trailing_foot_velocity(impact_model(params), th, dthp),
+        "trailing_foot_velocity": lambda params, th, dthp: trailing_foot_velocity(impact_model(params), th, dthp, K),
     }

@@ -29,6 +29,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.models.compass.kernels import K
+from semifoot_gen.hybrid import control as CL
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
@@ -45,15 +46,9 @@ TH1, TH2, W1, W2 = K.X_THETA1, K.X_THETA2, K.X_DTHETA1, K.X_DTHETA2
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def hip_torque(y, p, c):
-    """u_H [N m]: 0 (passive) or eq. (4); NaN where |dtheta_H| < the threshold (singular)."""
-    if c[L.C_KIND] == L.KIND_PASSIVE:
-        return 0.0
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        return c[L.C_GAIN]
-    dthH = y[W1] - y[W2]
-    if abs(dthH) < c[L.C_SINGULAR]:
-        return math.nan
-    return c[L.C_GAIN] * K.com_x_dot(y[TH1 : TH2 + 1], y[W1 : W2 + 1], p) / dthH
+    """u_H [N m] of the controller (hybrid/control.py: 0, a constant, or eq. 4 with this model's dX_g/dt)."""
+    vx = K.com_x_dot(y[TH1 : TH2 + 1], y[W1 : W2 + 1], p) if CL.reads_com_velocity(c) else 0.0
+    return CL.hip_torque(c, vx, y[W1] - y[W2])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -145,35 +140,24 @@ N_SCRATCH = 25 + NP  # flow_state's scratch: M (4), b (2), ddtheta (2), Er (8), 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_gradient(y, p, c, du, gs):
-    """du[:4] = d u_H/d[theta (2), dtheta (2)] of the controller (eq. 4 for UVPDW); the rest of du zeroed; gs: scratch (4)."""
+    """du[:4] = d u_H/d[theta (2), dtheta (2)] of the controller (hybrid/control.py); the rest of du zeroed; gs: scratch (4)."""
     SM.fill(du, 0.0)
-    if c[L.C_KIND] == L.KIND_UVPDW:
-        th = y[TH1 : TH2 + 1]
-        dth = y[W1 : W2 + 1]
-        h = y[W1] - y[W2]
-        X = K.com_x_dot(th, dth, p)
+    if CL.reads_com_velocity(c):
+        th, dth = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
         K.com_x_dot_jacobian(th, dth, p, gs)
-        G = c[L.C_GAIN]
-        for j in range(4):
-            du[j] = G * gs[j] / h
-        du[2] -= G * X / (h * h)
-        du[3] += G * X / (h * h)
+        CL.state_gradient(c, K.com_x_dot(th, dth, p), y[W1] - y[W2], gs, W1, W2, du)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_parameter_gradient(y, p, c, du):
     """du[4:] = d u_H/d[p[:NP] (NP), C_GAIN] of the controller (the parameter columns)."""
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        du[4 + NP] = 1.0
-    elif c[L.C_KIND] == L.KIND_UVPDW:
-        th = y[TH1 : TH2 + 1]
-        dth = y[W1 : W2 + 1]
-        h = y[W1] - y[W2]
-        gp = np.empty(NP)
+    th, dth = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+    gp = np.zeros(NP)
+    vx = 0.0
+    if CL.reads_com_velocity(c):
         K.com_x_dot_parameter_jacobian(th, dth, p, gp)
-        for k in range(NP):
-            du[4 + k] = c[L.C_GAIN] * gp[k] / h
-        du[4 + NP] = K.com_x_dot(th, dth, p) / h
+        vx = K.com_x_dot(th, dth, p)
+    CL.parameter_gradient(c, vx, y[W1] - y[W2], gp, du, 4, 4 + NP)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")

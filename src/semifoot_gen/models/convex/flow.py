@@ -8,6 +8,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.models.convex.kernels import K
+from semifoot_gen.hybrid import control as CL
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.models.convex import impact as IC
 
@@ -41,20 +42,12 @@ def mode_of(y, p):
 
 @nb.njit(cache=True, nogil=True)
 def hip_torque(mode, y, p, c):
-    """u_H [N m]: 0 (passive), a constant, or eq. (4) with this model's X_g; NaN where singular."""
-    if c[L.C_KIND] == L.KIND_PASSIVE:
-        return 0.0
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        return c[L.C_GAIN]
-    dthH = y[W1] - y[W2]
-    if abs(dthH) < c[L.C_SINGULAR]:
-        return math.nan
-    th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
-    if mode == ROLLING:
-        vx = K.com_x_dot(th, w, p)
-    else:
-        vx = K.com_x_dot_pivot(th, w, contact_of(mode, y, p), p)
-    return c[L.C_GAIN] * vx / dthH
+    """u_H [N m] of the controller (hybrid/control.py: 0, a constant, or eq. 4 with this model's X_g in each mode)."""
+    vx = 0.0
+    if CL.reads_com_velocity(c):
+        th, w = y[TH1 : TH2 + 1], y[W1 : W2 + 1]
+        vx = K.com_x_dot(th, w, p) if mode == ROLLING else K.com_x_dot_pivot(th, w, contact_of(mode, y, p), p)
+    return CL.hip_torque(c, vx, y[W1] - y[W2])
 
 
 @nb.njit(cache=True, nogil=True)

@@ -297,7 +297,7 @@ def strike_configuration(params, alpha) -> np.ndarray:
 
 def sv_sweep(params, R, alpha):
     """sigma1, sigma2 [kg m^2] over rho0 (the paper's R) [m] x alpha [rad], shape (len(R), len(alpha)) (Fig. 6 axes)."""
-    from semifoot_gen.shape import shape_sweep
+    from semifoot_gen.analysis.shape import shape_sweep
 
     s = shape_sweep(params, {"rho0": R, "alpha": alpha})
     return s["sigma1"], s["sigma2"]

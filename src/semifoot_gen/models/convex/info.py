@@ -8,6 +8,7 @@ import numpy as np
 
 from semifoot_gen.models.convex import impact as IC
 from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
+from semifoot_gen.impact.algebra import trailing_foot_velocity
 from semifoot_gen.models.base import FootShape
 
 UNBOUNDED = dict(psi_heel=-0.5 * math.pi, psi_toe=0.5 * math.pi)
@@ -58,6 +59,12 @@ def landmarks(th, p):
     return P, K.com_x_pivot(th, c1, p), K.com_z_pivot(th, c1, p)
 
 
+def _kernels():
+    from semifoot_gen.models.convex.kernels import K
+
+    return K
+
+
 def _default_shape_params():
     from semifoot_gen.models.convex.params import ConvexFootParams
 
@@ -83,6 +90,7 @@ def capabilities() -> dict:
         "strike_configuration": IC.strike_configuration,
         "sv_sweep": IC.sv_sweep,
         "heel_strike_contacts": IC.heel_strike_contacts,
+        "trailing_foot_velocity": lambda params, th, dthp: trailing_foot_velocity(params, th, dthp, _kernels()),
         "contact_force": ("rolling",),  # the pivot modes have their own kernel, not wired into contact_forces
         "clearance": True,
     }

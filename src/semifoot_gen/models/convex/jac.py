@@ -33,6 +33,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.models.convex.kernels import K
+from semifoot_gen.hybrid import control as CL
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
@@ -86,29 +87,19 @@ def uvpdw_terms(mode, y, p):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_jac(mode, y, p, c, A, du):
-    """du[:n] = d u_H/dy of hip_torque, from the dX_g row of A (the rest of du untouched)."""
-    if c[L.C_KIND] != L.KIND_UVPDW:
+    """du[:n] = d u_H/dy of hip_torque (hybrid/control.py), from the dX_g row of A (the rest of du untouched)."""
+    if not CL.reads_com_velocity(c):
         return  # passive, constant torque: u_H does not depend on the state
     vx, dthH = uvpdw_terms(mode, y, p)
-    G = c[L.C_GAIN]
-    for j in range(y.shape[0]):
-        du[j] = G * A[2, j] / dthH
-    du[W1] -= G * vx / (dthH * dthH)
-    du[W2] += G * vx / (dthH * dthH)
+    CL.state_gradient(c, vx, dthH, A[2, : y.shape[0]], W1, W2, du)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_jac_p(mode, y, p, c, Ap, du):
     """du[n:] = d u_H/d[p, c] of hip_torque, from the dX_g row of Ap."""
     n = y.shape[0]
-    gain_col = n + p.shape[0] + L.C_GAIN
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        du[gain_col] = 1.0
-    elif c[L.C_KIND] == L.KIND_UVPDW:
-        vx, dthH = uvpdw_terms(mode, y, p)
-        for j in range(NP):
-            du[n + j] = c[L.C_GAIN] * Ap[2, j] / dthH
-        du[gain_col] = vx / dthH
+    vx, dthH = uvpdw_terms(mode, y, p) if CL.reads_com_velocity(c) else (0.0, 1.0)
+    CL.parameter_gradient(c, vx, dthH, Ap[2, :NP], du, n, n + p.shape[0] + L.C_GAIN)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")

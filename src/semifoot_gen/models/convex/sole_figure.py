@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semifoot_gen.figures.common import _plt, save
+from semifoot_gen.reporting.figures.common import _plt, save
 
 
 def sole_curve(params, n: int = 181) -> np.ndarray:

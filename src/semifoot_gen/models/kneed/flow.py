@@ -13,6 +13,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.models.kneed.kernels import K
+from semifoot_gen.hybrid import control as CL
 from semifoot_gen.hybrid import layout as L
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), two-link impact params (KC.N_PARAMS)]
@@ -24,15 +25,9 @@ RESET_SINGULAR = -2
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def hip_torque(y, p, c):
-    """u_H [N m]: 0 (passive) or eq. (4) with the kneed CoM; NaN where |dtheta_H| < the threshold."""
-    if c[L.C_KIND] == L.KIND_PASSIVE:
-        return 0.0
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        return c[L.C_GAIN]
-    dthH = y[W1] - y[W2]
-    if abs(dthH) < c[L.C_SINGULAR]:
-        return math.nan
-    return c[L.C_GAIN] * K.com_x_dot(y[TH1 : TH3 + 1], y[W1 : W3 + 1], p) / dthH
+    """u_H [N m] of the controller (hybrid/control.py: 0, a constant, or eq. 4 with the kneed CoM)."""
+    vx = K.com_x_dot(y[TH1 : TH3 + 1], y[W1 : W3 + 1], p) if CL.reads_com_velocity(c) else 0.0
+    return CL.hip_torque(c, vx, y[W1] - y[W2])
 
 
 @nb.njit(cache=True, nogil=True, inline="always")

@@ -28,6 +28,7 @@ import numba as nb
 import numpy as np
 
 from semifoot_gen.models.kneed.kernels import K
+from semifoot_gen.hybrid import control as CL
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
@@ -42,36 +43,25 @@ N_DU = 2 * K.N_DOF + NP + 1  # d u_H / d[theta, dtheta, p[:NP], C_GAIN]
 # ------------------------------------------------------------------ flow
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_gradient(y, p, c, du):
-    """du[:N] = d u_H/d[theta (3), dtheta (3)] of the controller (eq. 4 for UVPDW); the rest of du zeroed."""
+    """du[:N] = d u_H/d[theta (3), dtheta (3)] of the controller (hybrid/control.py); the rest of du zeroed."""
     SM.fill(du, 0.0)
-    if c[L.C_KIND] == L.KIND_UVPDW:
-        th = y[TH1 : TH3 + 1]
-        dth = y[W1 : W3 + 1]
-        h = y[W1] - y[W2]
-        X = K.com_x_dot(th, dth, p)
+    if CL.reads_com_velocity(c):
+        th, dth = y[TH1 : TH3 + 1], y[W1 : W3 + 1]
         gs = np.empty(N)
         K.com_x_dot_jacobian(th, dth, p, gs)
-        G = c[L.C_GAIN]
-        for j in range(N):
-            du[j] = G * gs[j] / h
-        du[W1] -= G * X / (h * h)
-        du[W2] += G * X / (h * h)
+        CL.state_gradient(c, K.com_x_dot(th, dth, p), y[W1] - y[W2], gs, W1, W2, du)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def torque_parameter_gradient(y, p, c, du):
     """du[N:] = d u_H/d[p[:NP] (NP), C_GAIN] of the controller (the parameter columns)."""
-    if c[L.C_KIND] == L.KIND_TORQUE:
-        du[N_DU - 1] = 1.0
-    elif c[L.C_KIND] == L.KIND_UVPDW:
-        th = y[TH1 : TH3 + 1]
-        dth = y[W1 : W3 + 1]
-        h = y[W1] - y[W2]
-        gp = np.empty(NP)
+    th, dth = y[TH1 : TH3 + 1], y[W1 : W3 + 1]
+    gp = np.zeros(NP)
+    vx = 0.0
+    if CL.reads_com_velocity(c):
         K.com_x_dot_parameter_jacobian(th, dth, p, gp)
-        for k in range(NP):
-            du[N + k] = c[L.C_GAIN] * gp[k] / h
-        du[N_DU - 1] = K.com_x_dot(th, dth, p) / h
+        vx = K.com_x_dot(th, dth, p)
+    CL.parameter_gradient(c, vx, y[W1] - y[W2], gp, du, N, N_DU - 1)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")

@@ -9,11 +9,14 @@ import numpy as np
 from semifoot_gen.analysis.contact import contact_check
 from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.analysis.simulate import simulate
-from semifoot_gen.claims.base import claim, grid
+from semifoot_gen.reporting.claims.base import claim, grid
 from semifoot_gen.controllers import UVPDW
 from semifoot_gen.errors import InputError
-from semifoot_gen.outputs import params_record
+from semifoot_gen.reporting.outputs import params_record
 from semifoot_gen import CompassParams
+
+
+# ------------------------------------------------------------------ walking
 
 
 # ------------------------------------------------------------------ walking
@@ -69,7 +72,7 @@ def check_rterm_small(params=None, phi=0.015, R_values=None, threshold=0.05) -> 
         keep = np.asarray(tr.step) == 0
         t, th, dth = t[keep], th[keep], dth[keep]
         rterm = p.R * dth[:, 0] * (1 - np.cos(th[:, 0]))
-        from semifoot_gen.dynamics import com_x_dot
+        from semifoot_gen.analysis.dynamics import com_x_dot
 
         xd = com_x_dot(p, th, dth)
         dx_total = float(_trapezoid(xd, t))

@@ -24,17 +24,17 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.claims.base import VERDICTS, claim, parameter_family
-from semifoot_gen.claims.beyond import check_length_vs_radius, check_optimal_foot, check_sigma1_offset, check_speed_vs_e
-from semifoot_gen.claims.gait_claims import (
+from semifoot_gen.reporting.claims.base import VERDICTS, claim, parameter_family
+from semifoot_gen.reporting.claims.beyond import check_length_vs_radius, check_optimal_foot, check_sigma1_offset, check_speed_vs_e
+from semifoot_gen.reporting.claims.gait_claims import (
     check_rterm_small, check_speed_rises_with_R, check_uvpdw_needs_R, find_gait_robust, gait_family,
     smallest_stable_R, speed_split,
 )
-from semifoot_gen.claims.impact_claims import (
+from semifoot_gen.reporting.claims.impact_claims import (
     check_closed_forms, check_mcgeer_wheel, check_N_psd, check_optimal_R_eq_l, check_sigma1_monotone,
     check_sigma1_twice_N, check_sigma2_zero, check_zero_dissipation, sigma1_minimisers,
 )
-from semifoot_gen.outputs import dumps
+from semifoot_gen.reporting.outputs import dumps
 from semifoot_gen import CompassParams
 
 CHECKS = {
@@ -110,7 +110,7 @@ def summary_line(report) -> str:
 
 def write_report(report, out) -> list[Path]:
     """claims.md and claims.json in ``out``, atomically; the JSON carries the provenance (outputs.save_json)."""
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
 
     out = Path(out)
     clean = [{k: v for k, v in c.items() if k != "seconds"} for c in report["claims"]]

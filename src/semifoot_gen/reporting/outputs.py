@@ -289,7 +289,7 @@ def load_provenance(path) -> dict:
         return load_json(path)[1]
     with np.load(path, allow_pickle=False) as f:
         if "provenance" not in f.files:
-            raise InputError(f"{path} has no provenance member (not written by semifoot_gen.outputs)")
+            raise InputError(f"{path} has no provenance member (not written by semifoot_gen.reporting.outputs)")
         return json.loads(str(f["provenance"]))
 
 
@@ -309,5 +309,5 @@ def load_json(path) -> tuple:
     """``(data, provenance)`` of a file written by :func:`save_json`."""
     doc = json.loads(Path(path).read_text(encoding="utf-8"))
     if not (isinstance(doc, dict) and "provenance" in doc):
-        raise InputError(f"{path} has no provenance record (not written by semifoot_gen.outputs.save_json)")
+        raise InputError(f"{path} has no provenance record (not written by semifoot_gen.reporting.outputs.save_json)")
     return doc.get("data"), doc["provenance"]

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen import cli_args as A
-from semifoot_gen.cli_args import CLIError
+from semifoot_gen.cli import args as A
+from semifoot_gen.cli.args import CLIError
 
 OBJ_NAMES = {"sigma1": "sigma1", "loss": "loss_per_metre", "speed": "speed", "slope-range": "slope_range"}
 
@@ -30,9 +30,9 @@ def _axes(texts, problems) -> dict:
 
 def cmd_shape_sweep(args) -> int:
     """The `sweep` subcommand with --axis: sigma1, sigma2 over two of {fields, alpha}."""
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
     from semifoot_gen.errors import InputError, ParameterError
-    from semifoot_gen.shape import shape_sweep
+    from semifoot_gen.analysis.shape import shape_sweep
 
     problems = A.output_file_problems(args.out, (".npz", ".csv"))
     axes = _axes(args.axis, problems)
@@ -89,10 +89,10 @@ def _bounds(texts, problems) -> dict:
 
 
 def cmd_optimise_foot(args) -> int:
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
     from semifoot_gen.errors import InputError, ParameterError
     from semifoot_gen.models.registry import model_named
-    from semifoot_gen.optimise import optimise_foot
+    from semifoot_gen.analysis.optimise import optimise_foot
 
     problems = A.output_dir_problems(args.out)
     bounds = _bounds(args.vary or ["e=-0.1:0.1"], problems)

@@ -15,18 +15,18 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.figures.common import save
-from semifoot_gen.figures.gait import (
+from semifoot_gen.reporting.figures.common import save
+from semifoot_gen.reporting.figures.gait import (
     gait_family_data, gait_trajectory_data, pick_gait, plot_gait_metrics, plot_phase, plot_stick, world_points,
 )
-from semifoot_gen.figures.sweep import fig6_data, plot_fig6, plot_sigma1_cuts
+from semifoot_gen.reporting.figures.sweep import fig6_data, plot_fig6, plot_sigma1_cuts
 from semifoot_gen import CompassParams
 
 
 def kneed_figures(out_dir, data_dir=None, meta=None) -> list[Path]:
     """Fig. 3 (kneed UVPDW stick diagram) and Fig. 4 (foot clearance); their arrays into data_dir if given."""
-    from semifoot_gen import outputs
-    from semifoot_gen.figures import kneed as fk
+    from semifoot_gen.reporting import outputs
+    from semifoot_gen.reporting.figures import kneed as fk
 
     written = []
     for data_fn, arrays_fn, plot_fn, stem in ((fk.fig3_data, fk.fig3_arrays, fk.plot_fig3, "fig3"),

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import InputError
-from semifoot_gen.cli_args import add_model_arg
+from semifoot_gen.cli.args import add_model_arg
 
 EPILOG = """\
 axes: any field of the model's parameters ({fields}) or of the controller (uvpdw: phi), 1 to 4 of them,

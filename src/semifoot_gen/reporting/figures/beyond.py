@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.figures.common import _plt, save
+from semifoot_gen.reporting.figures.common import _plt, save
 from semifoot_gen.models.registry import model_of
 
 
 def sigma1_offset_data(e, alpha, rho0=0.4) -> dict:
     from semifoot_gen import ConvexFootParams
-    from semifoot_gen.shape import shape_sweep
+    from semifoot_gen.analysis.shape import shape_sweep
 
     return shape_sweep(ConvexFootParams(rho0=rho0), {"e": np.asarray(e, float), "alpha": np.asarray(alpha, float)})
 

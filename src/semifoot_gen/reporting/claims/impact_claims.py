@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from semifoot_gen import _checks, printed
+from semifoot_gen import _checks
+from semifoot_gen.reporting import printed
 from semifoot_gen.errors import InputError
-from semifoot_gen.claims.base import (RTOL_EXACT, RTOL_MONO, RTOL_ZERO, _grid, alpha_grid, claim, default_R, default_alpha,
+from semifoot_gen.reporting.claims.base import (RTOL_EXACT, RTOL_MONO, RTOL_ZERO, _grid, alpha_grid, claim, default_R, default_alpha,
                                       grid, parameter_family)
 from semifoot_gen.impact import (
     closed_form_alpha0,
@@ -17,8 +18,11 @@ from semifoot_gen.impact import (
     impact_singular_values,
     sv_sweep,
 )
-from semifoot_gen.outputs import params_record
+from semifoot_gen.reporting.outputs import params_record
 from semifoot_gen import CompassParams
+
+
+# ------------------------------------------------------------------ Sec. IV: sigma1 over R
 
 
 # ------------------------------------------------------------------ Sec. IV: sigma1 over R
@@ -287,7 +291,7 @@ def _rates(rates) -> np.ndarray:
 
 
 def _kinetic(params, a, rates):
-    from semifoot_gen.dynamics import mass_matrix
+    from semifoot_gen.analysis.dynamics import mass_matrix
 
     w = _rates(rates)
     return 0.5 * float(w @ mass_matrix(params, np.array([a, -a])) @ w)
@@ -354,7 +358,7 @@ def check_closed_forms(family=None, alpha=None, printed_module=printed) -> dict:
         "N_{R=l} = N_1/N_2, N_1 = 2 m b^2 l^2 (m_H + m - m cos 2alpha), N_2 = 2 m_H l^2 + 3 m l^2 + 2 m b^2 - 4 m b l cos alpha - m l^2 cos 2alpha "
         "(eqs. 34-36); N_{alpha=0} = m_H m b^2 l^2 / (m_H l^2 + m a^2) (eq. 40)",
         "holds" if ok else "fails",
-        "the printed formulas (semifoot_gen.printed, transcribed as printed) and the derived closed forms (derive/models/compass.py, "
+        "the printed formulas (semifoot_gen.reporting.printed, transcribed as printed) and the derived closed forms (derive/models/compass.py, "
         "generated kernels n_r_eq_l, n_alpha0) against N11 of the numeric N (eq. 20) at R = l and at alpha = 0 for six R's",
         ev,
         {"params": [params_record(p) for p in family], "grid": {"alpha": _grid(alpha, alpha)["alpha"]}},

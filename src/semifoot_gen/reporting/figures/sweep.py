@@ -6,8 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.figures.common import _plt, save
+from semifoot_gen.reporting.figures.common import _plt, save
 from semifoot_gen import CompassParams
+
+
+# ------------------------------------------------------------------ Fig. 6
 
 
 # ------------------------------------------------------------------ Fig. 6

@@ -1,10 +1,10 @@
 """Figs. 3 and 4 of the paper (kneed biped): data functions that return arrays, and matplotlib plots.
 
-    from semifoot_gen.figures.kneed import fig3_data, plot_fig3, fig4_data, plot_fig4
+    from semifoot_gen.reporting.figures.kneed import fig3_data, plot_fig3, fig4_data, plot_fig4
     d = fig3_data()            # the kneed UVPDW gait, phi = 0.015 rad, R = 0.4 m
     plot_fig3(d, "out/fig3")   # writes out/fig3.png and out/fig3.pdf
 
-One command: ``python -m semifoot_gen.figures.kneed OUT_DIR`` (both figures).
+One command: ``python -m semifoot_gen.reporting.figures.kneed OUT_DIR`` (both figures).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import numpy as np
 from semifoot_gen.analysis.gait import find_gait
 from semifoot_gen.analysis.simulate import simulate
 from semifoot_gen.controllers import UVPDW
-from semifoot_gen.figures.common import _plt, save
-from semifoot_gen.figures.gait import world_points
+from semifoot_gen.reporting.figures.common import _plt, save
+from semifoot_gen.reporting.figures.gait import world_points
 from semifoot_gen import KneedParams
 from semifoot_gen.models.registry import model_of
 

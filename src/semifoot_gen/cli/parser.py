@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from semifoot_gen.cli_args import EXIT_CODES, PROG, UNITS, Parser, add_model_arg
+from semifoot_gen.cli.args import EXIT_CODES, PROG, UNITS, Parser, add_model_arg
 
 
 def _add_param_args(ap, models=None):
@@ -96,7 +96,7 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
         p.set_defaults(func=cmds[name])
-    from semifoot_gen import cli_atlas, cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
+    from semifoot_gen.cli import atlas as cli_atlas, shape as cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
 
     cli_atlas.register(sub)
     cli_shape.register(sub)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from semifoot_gen.claims.base import claim
+from semifoot_gen.reporting.claims.base import claim
 from semifoot_gen import ConvexFootParams
 
 R0 = 0.4
@@ -24,7 +24,7 @@ def _paper_foot():
 
 
 def check_sigma1_offset(e=None, alpha=None):
-    from semifoot_gen.shape import shape_sweep
+    from semifoot_gen.analysis.shape import shape_sweep
 
     e = np.linspace(-0.1, 0.1, 41) if e is None else np.asarray(e, float)
     alpha = np.linspace(0.05, 0.6, 12) if alpha is None else np.asarray(alpha, float)
@@ -129,7 +129,7 @@ def check_length_vs_radius(scale=0.5):
 
 
 def check_optimal_foot(quick=False):
-    from semifoot_gen.optimise import optimise_foot
+    from semifoot_gen.analysis.optimise import optimise_foot
 
     p = _paper_foot()
     budget = dict(maxiter=1, popsize=3) if quick else dict(maxiter=6, popsize=5)

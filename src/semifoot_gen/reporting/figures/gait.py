@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen.figures.common import _plt, save
+from semifoot_gen.reporting.figures.common import _plt, save
 from semifoot_gen.models.registry import model_of
 
 METRICS = ("speed", "period", "step_length", "alpha", "energy_loss", "residual")
@@ -30,7 +30,7 @@ def gait_family_data(params, phi=0.015, R=None, progress=False) -> dict:
 
 def world_points(params, traj) -> np.ndarray:
     """(N, n_points, 2) landmark positions in the world frame [m] (rows: the kernels' POINT_NAMES)."""
-    from semifoot_gen.dynamics import points
+    from semifoot_gen.analysis.dynamics import points
 
     P = points(params, traj.theta)
     return P + traj.offsets[np.minimum(traj.step, traj.offsets.shape[0] - 1)][:, None, :]

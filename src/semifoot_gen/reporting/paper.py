@@ -1,7 +1,7 @@
 """``semifoot paper --out DIR`` (and ``make run``): the paper reproduced and audited into one folder.
 
     DIR/README.md            index: what each file is, the claims and their verdicts
-    DIR/claims.md, .json     the claims report (semifoot_gen.claims)
+    DIR/claims.md, .json     the claims report (semifoot_gen.reporting.claims)
     DIR/figures/*.png, .pdf  Fig. 6 (a), (b), sigma1 cuts, compass UVPDW gait figures, Figs. 3 and 4
     DIR/data/*.npz           the arrays behind the figures, with parameters and toolchain inside
 """
@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen import claims, figures, outputs
+from semifoot_gen.reporting import claims
+from semifoot_gen.reporting import figures
+from semifoot_gen.reporting import outputs
 from semifoot_gen import KneedParams
 from semifoot_gen import CompassParams
 
@@ -69,7 +71,7 @@ def reproduce(out, quick=False, progress=True) -> Path:
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 
     # beyond the paper: convex feet, from the beyond_* claims
-    from semifoot_gen.figures.beyond import beyond_figures
+    from semifoot_gen.reporting.figures.beyond import beyond_figures
 
     for f in beyond_figures(report, out / "figures", quick=quick):
         made.append((str(f.relative_to(out)), _describe(f.name)))

@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from semifoot_gen import cli_args as A
-from semifoot_gen import cli_parser
-from semifoot_gen.cli_args import CLIError, build_params, parse_range, read_toml  # noqa: F401  (public names)
+from semifoot_gen.cli import args as A
+from semifoot_gen.cli import parser as cli_parser
+from semifoot_gen.cli.args import CLIError, build_params, parse_range, read_toml  # noqa: F401  (public names)
 from semifoot_gen.errors import InputError, KernelManifestError, OutputError, ParameterError, WalkingError
 
 PROG = A.PROG
@@ -129,10 +129,10 @@ def _sweep_inputs(args):
 
 
 def cmd_sweep(args) -> int:
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
 
     if args.axis:
-        from semifoot_gen.cli_shape import cmd_shape_sweep
+        from semifoot_gen.cli.shape import cmd_shape_sweep
 
         return cmd_shape_sweep(args)
     params, R, alpha = _sweep_inputs(args)
@@ -180,7 +180,7 @@ def gait_record(gait) -> dict:
 
 
 def cmd_gait(args) -> int:
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
     from semifoot_gen.analysis.gait import find_gait
 
     params, ctrl = _gait_inputs(args)
@@ -240,7 +240,7 @@ def _gait_map_inputs(args):
 
 
 def cmd_gait_map(args) -> int:
-    from semifoot_gen import outputs
+    from semifoot_gen.reporting import outputs
     from semifoot_gen.analysis import gaitmap
     from semifoot_gen.analysis.gait import find_gait
 
@@ -269,7 +269,7 @@ def cmd_warm(args) -> int:
 
 
 def cmd_figures(args) -> int:
-    from semifoot_gen import figures
+    from semifoot_gen.reporting import figures
 
     A.fail_if(A.output_dir_problems(args.out))
     for p in figures.all_figures(args.out, quick=args.quick, progress=not args.quiet):
@@ -278,7 +278,7 @@ def cmd_figures(args) -> int:
 
 
 def cmd_claims(args) -> int:
-    from semifoot_gen import claims
+    from semifoot_gen.reporting import claims
 
     A.fail_if(A.output_dir_problems(args.out))
     report = claims.run_all(quick=args.quick, progress=not args.quiet)
@@ -288,7 +288,7 @@ def cmd_claims(args) -> int:
 
 
 def cmd_paper(args) -> int:
-    from semifoot_gen import paper
+    from semifoot_gen.reporting import paper
 
     A.fail_if(A.output_dir_problems(args.out))
     t0 = time.perf_counter()
@@ -361,7 +361,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         debug, prefix = args.debug, f"{PROG} {args.command}"
-        from semifoot_gen import outputs
+        from semifoot_gen.reporting import outputs
 
         with outputs.recording([PROG, *argv], _options(args)):
             return int(args.func(args) or 0)

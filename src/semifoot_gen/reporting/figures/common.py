@@ -16,7 +16,7 @@ def _plt():
 
 def save(fig, stem) -> list[Path]:
     """stem.png (150 dpi) and stem.pdf, without timestamps, each written atomically (outputs.atomic_path)."""
-    from semifoot_gen.outputs import atomic_path
+    from semifoot_gen.reporting.outputs import atomic_path
 
     stem = Path(stem)
     png, pdf = stem.with_suffix(".png"), stem.with_suffix(".pdf")
