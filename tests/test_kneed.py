@@ -294,7 +294,8 @@ def test_locked_knee_reduces_to_compass_with_leg_inertia(p, seed):
     assert sg.energy(p, th, dth) == pytest.approx(sg.energy(c, th2, w), rel=1e-12, abs=1e-12 * sc * p.g)
     assert sg.com_x(p, th) == pytest.approx(sg.com_x(c, th2), rel=1e-12, abs=1e-12)
     assert sg.com_x_dot(p, th, dth) == pytest.approx(sg.com_x_dot(c, th2, w), rel=1e-12, abs=1e-12)
-    from semifoot_gen.models.compass.kernels import K as KC, kneed as KK
+    from semifoot_gen.models.compass.kernels import K as KC
+    from semifoot_gen.models.kneed.kernels import K as KK
 
     assert KK.swing_clearance(th, p.vector()) == pytest.approx(KC.swing_clearance(th2, c.vector()), abs=1e-12)
     pk, pc = sg.points(p, th), sg.points(c, th2)

@@ -126,7 +126,7 @@ def test_impact_capabilities(case):
     N = sg.impact_matrix(params, g.alpha)
     w = g.pre_impact[[model.kernels.X_DTHETA1, model.kernels.X_DTHETA2]]
     assert 0.5 * w @ N @ w == pytest.approx(g.heel_strike_loss, rel=1e-8)  # eq. (21)
-    s1, s2 = sg.sv_sweep(params, [0.0, params.R], [0.1, 0.2])
+    s1, s2 = sg.sv_sweep(params, [0.0, model.foot_size(params)], [0.1, 0.2])
     assert s1.shape == (2, 2) and np.all(s1 >= s2)
 
 
@@ -144,7 +144,7 @@ def test_cli_subcommands_take_the_model(model, tmp_path, capsys):
     from semifoot_gen.cli import main as cli
 
     params, ctrl = anchor(model)
-    R = f"{params.R:g}"
+    R = f"{model.foot_size(params):g}"
     assert cli.main(["sweep", "--model", model.name, "--R", f"0,{R}", "--alpha", "0.1,0.2", "-q", "-o",
                      str(tmp_path / "s.npz")]) == 0
     rc = cli.main(["gait", "--model", model.name, "-p", f"R={R}", "--phi", f"{ctrl.phi}", "-o", str(tmp_path / "g.npz")])

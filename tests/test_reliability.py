@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semifoot_gen import _cache, _checks, cli
+from semifoot_gen import _cache, _checks
+from semifoot_gen.cli import main as cli
 from semifoot_gen.reporting import outputs
 from semifoot_gen.errors import InputError, OutputError, ParameterError
 from semifoot_gen.models.kneed.params import KneedParams

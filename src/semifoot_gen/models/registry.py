@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import sys
 import threading
 import warnings
 from importlib.metadata import entry_points
@@ -32,6 +33,7 @@ GROUP = "semifoot_gen.models"
 _BY_CLASS: dict = {}
 _BY_NAME: dict = {}
 _BROKEN: dict = {}
+_PENDING: list = []  # plug-in entry points not loaded yet
 _LOADED = False
 _LOCK = threading.RLock()
 
@@ -72,7 +74,26 @@ def _load() -> None:
         for name in builtin_names():
             where = f"{__package__}.{name}.model"
             register(_model_from(importlib.import_module(where), where))
-        for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
+        # a plug-in may look the built-in models up while it loads (it builds on them): they are complete now
+        _LOADED = True
+        _PENDING.extend(sorted(entry_points(group=GROUP), key=lambda e: e.name))
+        _load_plugins()
+
+
+def _initialising(ep) -> bool:
+    """True while the module an entry point names is itself being imported (it imported us first)."""
+    mod = sys.modules.get(ep.value.partition(":")[0].strip())
+    return mod is not None and getattr(getattr(mod, "__spec__", None), "_initializing", False)
+
+
+def _load_plugins() -> None:
+    """Load the pending plug-ins; one whose module is still importing (and so led here) is tried again later."""
+    with _LOCK:
+        todo, _PENDING[:] = list(_PENDING), []
+        for ep in todo:
+            if _initialising(ep):
+                _PENDING.append(ep)
+                continue
             try:
                 model = _model_from(ep.load(), f"entry point {ep.name} = {ep.value}")
                 if model.name in _BY_NAME and _BY_NAME[model.name] is not model:
@@ -82,12 +103,13 @@ def _load() -> None:
                 _BROKEN[ep.name] = f"{type(exc).__name__}: {exc}"
                 warnings.warn(f"semifoot_gen: the model plug-in {ep.name!r} ({ep.value}) failed to load: {exc}",
                               RuntimeWarning, stacklevel=3)
-        _LOADED = True
 
 
 def model_of(params):
     """The registered model of a parameter object (InputTypeError for anything else)."""
     _load()
+    if _PENDING and type(params) not in _BY_CLASS:
+        _load_plugins()
     try:
         return _BY_CLASS[type(params)]
     except KeyError:
@@ -98,6 +120,8 @@ def model_of(params):
 def model_named(name: str):
     """The registered model called ``name`` (ParameterError naming the registered ones)."""
     _load()
+    if _PENDING and name not in _BY_NAME:
+        _load_plugins()
     try:
         return _BY_NAME[name]
     except (KeyError, TypeError):
@@ -107,6 +131,8 @@ def model_named(name: str):
 def models() -> tuple:
     """Every registered model, sorted by name."""
     _load()
+    if _PENDING:
+        _load_plugins()
     return tuple(_BY_NAME[n] for n in sorted(_BY_NAME))
 
 

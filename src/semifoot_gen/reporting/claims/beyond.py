@@ -14,6 +14,7 @@ import numpy as np
 
 from semifoot_gen.reporting.claims.base import claim
 from semifoot_gen import ConvexFootParams
+from semifoot_gen.models.registry import model_of
 
 R0 = 0.4
 PHI = 0.01
@@ -104,9 +105,9 @@ def check_length_vs_radius(scale=0.5):
     alpha = float(tr.impacts.alpha[0])
     w = tr.impacts.dtheta_minus[0]
 
-    def loss(q):
-        from semifoot_gen.models.convex.impact import strike_configuration
+    strike_configuration = model_of(p).capability("strike_configuration")
 
+    def loss(q):
         return -heel_strike(q, strike_configuration(q, alpha), w).energy_change
 
     base = loss(p)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.reporting.figures.common import _plt, save
-from semifoot_gen.models.registry import model_of
+from semifoot_gen.models.registry import default_name, model_of
 
 METRICS = ("speed", "period", "step_length", "alpha", "energy_loss", "residual")
 
@@ -52,7 +52,7 @@ def gait_trajectory_data(params, phi, state, steps=4, controller=None, **sim_kw)
 
 def plot_stick(traj, stem, params=None, every=0.2, title=None) -> list[Path]:
     """Stick diagram of any model: its links every ``every`` seconds, foot circles of radius R (colour: time)."""
-    from semifoot_gen.models.registry import default_name, model_named
+    from semifoot_gen.models.registry import model_named
 
     plt = _plt()
     model = model_named(str(traj.get("model", default_name())))
