@@ -360,3 +360,9 @@ def test_continuation_route_of_the_search_reaches_the_target_gait():
     ref = find_gait(*target)
     assert g.converged and g.found_by == "continuation"
     np.testing.assert_allclose(g.state, ref.state, atol=1e-8)
+
+
+def test_prefer_is_validated_before_any_work():
+    """find_gait's ``prefer`` (the stability that ends the search from the guesses) takes "stable" or "unstable"."""
+    with pytest.raises(InputError, match="prefer='neutral' must be one of"):
+        find_gait(CompassParams(R=0.3), UVPDW(phi=0.02), prefer="neutral")

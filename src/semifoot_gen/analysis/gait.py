@@ -266,7 +266,8 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
               fd_step: float = 1e-6, rtol: float = 1e-12, atol: float = 1e-13, min_alpha: float = 0.01,
               t_max: float = 10.0, h_max: float = 0.05, settle_steps: int = 20, jacobian: str | None = None,
               halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full",
-              point_timeout: float | None = None, stop=None, sensitivities=False, **model_options) -> Gait:
+              point_timeout: float | None = None, stop=None, sensitivities=False, prefer: str = "stable",
+              **model_options) -> Gait:
     """The period-1 gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
 
     ``guess``: a post-impact state, a section point or a :class:`Gait`
@@ -296,18 +297,24 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
     ``sensitivities``: True (every parameter and controller field) or a list
     of field names fills ``Gait.sensitivities`` (analysis/sensitivity.py:
     implicit-function theorem on the fixed point, from the exact step).
+
+    ``prefer``: "stable" (the default) or "unstable", the stability that ends
+    the search from the guesses at once (the other kind is returned only when
+    no guess leads to the preferred one, analysis/search.py); e.g. the short-
+    period gait of the simplest walker, which coexists with the stable long-period one.
     """
     kw = dict(impact_params=impact_params, tol=tol, max_iter=max_iter, fd_step=fd_step, rtol=rtol, atol=atol,
               min_alpha=min_alpha, t_max=t_max, h_max=h_max, max_steps=max_steps, settle_steps=settle_steps,
               jacobian=jacobian, halvings=halvings, model_options=model_options)
-    slv = check_find_options(params, controller, search=search, point_timeout=point_timeout, stop=stop, **kw)
+    slv = check_find_options(params, controller, search=search, point_timeout=point_timeout, stop=stop,
+                             prefer=prefer, **kw)
     kw.update(deadline=slv.deadline, stop=stop)  # every solver of the search shares the point's deadline
     names = _sensitivity_names(sensitivities)
     try:
         if guess is not None:
             g = slv.solve(section_point(slv, guess), "guess")
         else:
-            g = S.default_search(slv, int(settle_steps), search, kw, solver)
+            g = S.default_search(slv, int(settle_steps), search, kw, solver, prefer == "stable")
         if names is not False and g.converged:
             g = dataclasses.replace(g, sensitivities=gait_sensitivities_of(slv, g, names))
         return g
@@ -339,13 +346,15 @@ def gait_sensitivities(params, controller, gait, parameters=None, **kw):
     return gait_sensitivities_of(slv, gait, None if parameters is None else tuple(parameters))
 
 
-def check_find_options(params, controller, *, search="full", sensitivities=False, **kw) -> Solver:
+def check_find_options(params, controller, *, search="full", sensitivities=False, prefer="stable", **kw) -> Solver:
     """Validate find_gait's options (InputError listing every problem) and return the bound solver.
 
     Keywords other than the solver's are model options.
     """
     if not isinstance(search, str) or search not in S.SEARCHES:
         raise InputError(f"search={search!r} must be one of {S.SEARCHES}")
+    if not isinstance(prefer, str) or prefer not in S.PREFER:
+        raise InputError(f"prefer={prefer!r} must be one of {S.PREFER}")
     _sensitivity_names(sensitivities)
     if "model_options" not in kw:
         kw = _split(kw)

@@ -7,7 +7,8 @@ In this order, returning the first gait that converges:
    stable gait attracts the walk, so this finds stable gaits the guesses
    miss);
    a stable gait ends the search at once; an unstable one found in 1-2 is
-   returned only when no guess leads to a stable one;
+   returned only when no guess leads to a stable one (``prefer="unstable"``
+   swaps the two: an unstable gait ends the search, a stable one is the fallback);
 3. (``search="full"``) continuation from each of the model's anchors
    (``model.anchors``: nearby walkers whose gaits steps 1-2 find, e.g. the
    same walker at R = 0.3 m, phi = 0.02 rad): the anchor's gait is followed
@@ -31,6 +32,7 @@ import dataclasses
 from semifoot_gen.errors import InputTypeError
 
 SEARCHES = ("full", "guesses", "walk")
+PREFER = ("stable", "unstable")
 FIRST_STEP = 0.25  # fraction of the anchor-to-target path of the first continuation step
 MAX_HALVINGS = 6  # consecutive step halvings before a continuation gives up
 STEP_ITER = 12  # Newton iterations allowed at each continuation step
@@ -42,20 +44,20 @@ def _better(a, b):
     return b if a is None or (b is not None and b.residual < a.residual) else a
 
 
-def _from_guesses(slv, settle_steps, newton_first=True):
-    """(gait, closest miss): a stable gait if steps 1-2 find one, else the first unstable one, else None."""
+def _from_guesses(slv, settle_steps, newton_first=True, want_stable=True):
+    """(gait, closest miss): a gait of the wanted stability if steps 1-2 find one, else the first other one, else None."""
     starts = slv.model.guesses(slv.eng.params, slv.eng.controller)
     found, miss = None, None
     for i, x0 in enumerate(starts if newton_first else ()):
         g = slv.solve(x0, f"newton from guess {i}")
-        if g.converged and g.stable:
+        if g.converged and g.stable == want_stable:
             return g, None
         found = found or (g if g.converged else None)
         miss = _better(miss, None if g.converged else g)
     if settle_steps:
         for i, x0 in enumerate(starts):
             g = slv.solve(slv.settle(x0, settle_steps), f"newton after walking {settle_steps} steps from guess {i}")
-            if g.converged and g.stable:
+            if g.converged and g.stable == want_stable:
                 return g, None
             found = found or (g if g.converged else None)
             miss = _better(miss, None if g.converged else g)
@@ -108,9 +110,9 @@ def _continue(slv, anchor_gait, pa, ca, kw, make_solver):
     return slv.solve(x, "continuation")
 
 
-def default_search(slv, settle_steps, search, kw, make_solver):
+def default_search(slv, settle_steps, search, kw, make_solver, want_stable=True):
     """The search of the module docstring; make_solver(params, controller, **kw) binds a solver."""
-    g, best = _from_guesses(slv, settle_steps, newton_first=search != "walk")
+    g, best = _from_guesses(slv, settle_steps, newton_first=search != "walk", want_stable=want_stable)
     if g is not None:
         return g
     tried = "every default guess"
