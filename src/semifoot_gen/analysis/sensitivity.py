@@ -65,8 +65,10 @@ class Sensitivities:
 
 
 def default_parameters(params, controller) -> tuple:
-    """Every field of the parameters (gamma only off level-ground controllers) and of the controller."""
-    names = [f for f in params.as_dict() if not (f == "gamma" and controller.name == "uvpdw")]
+    """Every field of the parameters (gamma only off level-ground controllers; not the whole-number fields, such
+    as a wheel's number of spokes, which have no derivative) and of the controller."""
+    whole = set(getattr(params, "INTEGER_FIELDS", ()))
+    names = [f for f in params.as_dict() if not (f == "gamma" and controller.name == "uvpdw") and f not in whole]
     names += [f.name for f in dataclasses.fields(controller) if f.name not in _FIXED]
     return tuple(names)
 
