@@ -239,6 +239,7 @@ _WHY = {
     "step_limit": "the integrator needed more than max_steps steps in one phase (h_max too small, or a standstill)",
     "knee_never_extends": "the swing knee did not extend (no knee-strike within t_max={t_max} s, or the foot landed with the knee bent)",
     "foot_scuffs": "the swing foot scuffed the ground before heel-strike (clearance below -scuff_tol)",
+    "rolled_back": "rolled back: too slow to vault over the stance contact (the rate reached 0 before the next impact)",
 }
 
 
