@@ -90,7 +90,11 @@ def points(params, theta):
 
 
 def input_map(params) -> np.ndarray:
-    """S of eq. (1) / (7): the hip torque acts on the stance leg and, reversed, the swing leg."""
+    """S of eq. (1) / (7): the hip torque acts on the stance leg and, reversed, the swing leg.
+
+    A model with one degree of freedom (a wheel) has no hip: S = 0.
+    """
     s = np.zeros(model_of(params).n_dof)
-    s[0], s[1] = 1.0, -1.0
+    if s.size >= 2:
+        s[0], s[1] = 1.0, -1.0
     return s
