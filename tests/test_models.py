@@ -23,9 +23,16 @@ IDS = [m.name for m in MODELS]
 
 
 def anchor(model):
-    """A walker of the model and its UVPDW controller where the model's guesses find a gait."""
+    """A walker of the model and its controller (UVPDW where the model has a hip to drive, else passive on its
+    slope) where the model's guesses find a gait."""
     params = model.params_class()
-    return model.anchors(params, sg.UVPDW(phi=0.015))[0]
+    ctrl = sg.UVPDW(phi=0.015) if "uvpdw" in model.controllers else sg.Passive()
+    return model.anchors(params, ctrl)[0]
+
+
+def slope_axis(params, ctrl):
+    """The map's second axis and its value: the virtual slope phi under UVPDW, the slope gamma when passive."""
+    return ("phi", ctrl.phi) if ctrl.name == "uvpdw" else ("gamma", params.gamma)
 
 
 @pytest.fixture(scope="module", params=MODELS, ids=IDS)
@@ -74,7 +81,7 @@ def test_simulation_of_the_gait_repeats_it(case):
     assert tr.impacts.t.size == 2 and np.all(tr.impacts.energy_change < 0)
     assert tr.impacts.t[0] == pytest.approx(g.period, rel=1e-9)
     # world-frame energy: constant up to the controller's input inside phases, jumps only by the impact losses
-    k = params.M * params.g * math.tan(ctrl.phi)
+    k = params.M * params.g * math.tan(ctrl.phi) if ctrl.name == "uvpdw" else 0.0
     for s in range(2):
         for ph in range(len(model.modes)):
             sel = (tr.step == s) & (tr.phase == ph)
@@ -92,9 +99,10 @@ def test_continuation_and_map(case):
     R = model.foot_size(params)
     fam = sg.continuation(params, ctrl, model.foot_field, [R, R * 0.97, R * 0.94], guess=g)
     assert fam.converged.all() and fam.states.shape == (3, model.n_state)
-    fam2 = sg.continuation(params, ctrl, "phi", [ctrl.phi, ctrl.phi * 1.05], guess=g)
+    axis, v = slope_axis(params, ctrl)
+    fam2 = sg.continuation(params, ctrl, axis, [v, v * 1.05], guess=g)
     assert fam2.converged.all()
-    m = sg.gait_map(params, R=[R, R * 0.95], phi=[ctrl.phi], progress=False)
+    m = sg.gait_map(params, R=[R, R * 0.95], phi=[v], controller=ctrl, progress=False)
     assert m.exists.all() and m.state.shape == (2, 1, model.n_state)
     np.testing.assert_allclose(m.state[0, 0], g.state, atol=1e-6)
 
@@ -123,6 +131,10 @@ def test_speed_decomposition_runs(case):
 
 def test_impact_capabilities(case):
     model, params, ctrl, g = case
+    if "impact_matrix" not in model.capabilities:
+        with pytest.raises(sg.CapabilityError, match=f"the {model.name} model has no 'impact_matrix'"):
+            sg.impact_matrix(params, g.alpha)
+        return
     N = sg.impact_matrix(params, g.alpha)
     w = g.pre_impact[[model.kernels.X_DTHETA1, model.kernels.X_DTHETA2]]
     assert 0.5 * w @ N @ w == pytest.approx(g.heel_strike_loss, rel=1e-8)  # eq. (21)
@@ -135,8 +147,9 @@ def test_missing_capability_is_one_clear_error(model):
     params = model.params_class()
     missing = sorted({"knee_strike", "heel_strike", "impact_matrix"} - set(model.capabilities))
     for name in missing:
+        args = (0.1,) if name == "impact_matrix" else ([0.1] * model.n_dof, [0.0] * model.n_dof)
         with pytest.raises(sg.CapabilityError, match=f"the {model.name} model has no '{name}'"):
-            getattr(sg, name)(params, [0.1] * model.n_dof, [0.0] * model.n_dof)
+            getattr(sg, name)(params, *args)
 
 
 @pytest.mark.parametrize("model", MODELS, ids=IDS)
@@ -145,11 +158,14 @@ def test_cli_subcommands_take_the_model(model, tmp_path, capsys):
 
     params, ctrl = anchor(model)
     R = f"{model.foot_size(params):g}"
-    assert cli.main(["sweep", "--model", model.name, "--R", f"0,{R}", "--alpha", "0.1,0.2", "-q", "-o",
-                     str(tmp_path / "s.npz")]) == 0
-    rc = cli.main(["gait", "--model", model.name, "-p", f"R={R}", "--phi", f"{ctrl.phi}", "-o", str(tmp_path / "g.npz")])
+    if "sv_sweep" in model.capabilities:
+        assert cli.main(["sweep", "--model", model.name, "--R", f"0,{R}", "--alpha", "0.1,0.2", "-q", "-o",
+                         str(tmp_path / "s.npz")]) == 0
+    _, v = slope_axis(params, ctrl)
+    slope = ["--phi", f"{v}"] if ctrl.name == "uvpdw" else ["-p", f"gamma={v}"]
+    rc = cli.main(["gait", "--model", model.name, "-p", f"R={R}", *slope, "-o", str(tmp_path / "g.npz")])
     assert rc == 0, capsys.readouterr().err
-    assert cli.main(["gait-map", "--model", model.name, "--R", R, "--phi", f"{ctrl.phi}", "-q", "-o",
+    assert cli.main(["gait-map", "--model", model.name, "--R", R, "--phi", f"{v}", "-q", "-o",
                      str(tmp_path / "m.npz")]) == 0
     assert sg.GaitMap.load(tmp_path / "m.npz").exists.all()
 
@@ -161,7 +177,7 @@ def test_section_round_trip(model):
 
     params, ctrl = anchor(model)
     slv = solver(params, ctrl)
-    x = np.array([-0.25, 1.1, 0.4])
+    x = np.asarray(model.guesses(params, ctrl)[0], float) + 0.01
     np.testing.assert_allclose(slv.section(slv.full(x)), x, atol=1e-14)
 
 
@@ -179,3 +195,50 @@ def test_gaits_scale_with_gravity_and_the_defaults_find_them(case, g_new):
     assert np.allclose(h.state[nd:], s * g.state[nd:], rtol=0, atol=1e-8 * s)
     assert h.period == pytest.approx(g.period / s, rel=1e-8)
     assert np.allclose(np.sort(np.abs(h.multipliers)), np.sort(np.abs(g.multipliers)), atol=1e-7)
+
+
+def _set_flags(params) -> list:
+    """-p NAME=VALUE for every field, so the CLI walks exactly these parameters."""
+    return [a for k, v in params.as_dict().items() for a in ("-p", f"{k}={v!r}")]
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """One Dask cluster for every model's atlas (each `semifoot atlas --scheduler` uses it, none starts its own)."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
+
+
+@pytest.mark.parametrize("model", MODELS, ids=IDS)
+def test_cli_atlas_takes_the_model(model, scheduler, tmp_path, capsys):
+    """`semifoot atlas --model NAME` over the foot size and the slope axis finds the anchor's gait."""
+    from semifoot_gen.cli.main import main
+
+    params, ctrl = anchor(model)
+    R = model.foot_size(params)
+    axis, v = slope_axis(params, ctrl)
+    store = tmp_path / "a.zarr"
+    argv = ["atlas", "--model", model.name, *_set_flags(params), "--controller", ctrl.name, "--axis",
+            f"{model.foot_field}={R!r},{R * 0.97!r}", "--axis", f"{axis}={v!r}", "--store", str(store),
+            "--scheduler", scheduler, "-q"]
+    assert main(argv) == 0, capsys.readouterr().err
+    ds = sg.open_atlas(store)
+    assert bool(ds.exists.values.all())
+    g = sg.find_gait(params, ctrl)
+    np.testing.assert_allclose(ds.state.values.reshape(-1, model.n_state)[0], g.state, atol=1e-9)
+
+
+@pytest.mark.parametrize("model", [m for m in MODELS if "foot_shape" in m.capabilities],
+                         ids=[m.name for m in MODELS if "foot_shape" in m.capabilities])
+def test_cli_optimise_foot_takes_the_model(model, tmp_path, capsys):
+    from semifoot_gen.cli.main import main
+
+    start = model.capability("foot_shape").default_params()
+    assert main(["optimise-foot", "--model", model.name, *_set_flags(start), "--objective", "sigma1", "--maxiter", "1",
+                 "--popsize", "2", "-q", "--out", str(tmp_path / "o")]) == 0, capsys.readouterr().err
+    from semifoot_gen.reporting import outputs
+
+    rec, _ = outputs.load_json(tmp_path / "o" / "optimum.json")
+    assert set(rec["optimum"]) == {"e"} and math.isfinite(rec["value"]) and math.isfinite(rec["paper_value"])

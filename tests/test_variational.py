@@ -37,6 +37,11 @@ CONTROLLERS = {
 }
 
 
+# every model with every controller it walks with (a constant torque evaluates any model's flow)
+CASES = [(m, c) for m in VARIATIONAL for c in sorted(CONTROLLERS) if c == "torque" or c in m.controllers]
+CASE_IDS = [f"{m.name}-{c}" for m, c in CASES]
+
+
 def _state(model, eng, rng):
     """A full state near the model's first guess, perturbed (away from every singular set)."""
     x = np.asarray(model.guesses(eng.params, eng.controller)[0], float)
@@ -104,8 +109,7 @@ def _skip_c(eng):
     return [i for i in range(eng.c.size) if i != L.C_GAIN]
 
 
-@pytest.mark.parametrize("model", VARIATIONAL, ids=lambda m: m.name)
-@pytest.mark.parametrize("ctrl", sorted(CONTROLLERS))
+@pytest.mark.parametrize("model, ctrl", CASES, ids=CASE_IDS)
 def test_flow_jacobian(model, ctrl):
     rng = np.random.default_rng(1)
     P, C = CONTROLLERS[ctrl](model.params_class())
@@ -139,8 +143,7 @@ def test_flow_jacobian(model, ctrl):
         _state_only(FJs[n:].reshape(n, n), J, f, v, n)
 
 
-@pytest.mark.parametrize("model", VARIATIONAL, ids=lambda m: m.name)
-@pytest.mark.parametrize("ctrl", sorted(CONTROLLERS))
+@pytest.mark.parametrize("model, ctrl", CASES, ids=CASE_IDS)
 def test_jump_jacobian(model, ctrl):
     rng = np.random.default_rng(2)
     P, C = CONTROLLERS[ctrl](model.params_class())

@@ -21,6 +21,7 @@ import numpy as np
 
 from semifoot_gen import InputError
 from semifoot_gen.cli.args import add_model_arg
+from semifoot_gen.models.registry import model_named
 
 EPILOG = """\
 axes: any field of the model's parameters ({fields}) or of the controller (uvpdw: phi), 1 to 4 of them,
@@ -88,7 +89,8 @@ def build(args):
     if unknown:
         raise InputError(f"unknown parameter {', '.join(unknown)} for the {args.model} model (known: {', '.join(known)})")
     params = cls(**values)  # ParameterError lists every problem
-    controller = Passive() if args.controller == "passive" else UVPDW(phi=args.phi)
+    name = args.controller or ("uvpdw" if "uvpdw" in model_named(args.model).controllers else "passive")
+    controller = Passive() if name == "passive" else UVPDW(phi=args.phi)
     axes = {}
     for text in args.axis:
         name, vals = parse_axis(text)
@@ -141,7 +143,8 @@ def register(sub) -> None:
     add_model_arg(p)
     p.add_argument("-p", "--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
                    help="set one fixed parameter, e.g. -p m_H=12 (repeatable)")
-    p.add_argument("--controller", choices=("uvpdw", "passive"), default="uvpdw", help="default uvpdw")
+    p.add_argument("--controller", choices=("uvpdw", "passive"), default=None,
+                   help="default uvpdw for a model with a hip to drive, else passive")
     p.add_argument("--phi", type=float, default=0.015, help="UVPDW virtual slope when phi is not an axis [rad]")
     p.add_argument("--chunk", type=int, help="points per chunk (default 256, whole lines along the last axis)")
     p.add_argument("--workers", type=int, help="worker processes of the embedded cluster (default: one per core)")

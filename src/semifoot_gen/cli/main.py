@@ -157,7 +157,7 @@ def _gait_inputs(args):
 
     problems = A.output_file_problems(args.out, (".npz",)) if args.out is not None else []
     params = _gather(problems, build_params, args.model, args.params, args.sets)
-    if args.controller == "passive":
+    if _controller_name(args) == "passive":
         ctrl = Passive()
         if args.phi is not None:
             problems.append(f"--phi {args.phi} has no meaning for --controller passive (passive walking is driven by "
@@ -168,6 +168,15 @@ def _gait_inputs(args):
         _gather(problems, ctrl.check, params)
     A.fail_if(problems)
     return params, ctrl
+
+
+def _controller_name(args) -> str:
+    """--controller, or the model's default: UVPDW where it has a hip to drive, else passive."""
+    from semifoot_gen.models.registry import model_named
+
+    if args.controller is not None:
+        return args.controller
+    return "uvpdw" if "uvpdw" in model_named(args.model).controllers else "passive"
 
 
 def gait_record(gait) -> dict:
@@ -193,7 +202,7 @@ def cmd_gait(args) -> int:
     mult = np.abs(np.asarray(gait.multipliers)) if gait.converged else np.array([np.nan])
     max_mult = float(np.max(mult)) if np.all(np.isfinite(mult)) and mult.size else float("nan")
     print(
-        f"gait ({repr(ctrl)}, R={params.R} m): converged={bool(gait.converged)} status={gait.status} "
+        f"gait ({repr(ctrl)}, {_foot(params)}): converged={bool(gait.converged)} status={gait.status} "
         f"period={float(gait.period):.6g} s step={float(gait.step_length):.6g} m speed={float(gait.speed):.6g} m/s "
         f"alpha={float(gait.alpha):.6g} rad |dE_hs|={float(gait.energy_loss):.6g} J "
         f"max|multiplier|={max_mult:.6g} residual={float(gait.residual):.3g}"
@@ -202,21 +211,28 @@ def cmd_gait(args) -> int:
     return A.EXIT_OK if gait.converged else A.EXIT_FAILED
 
 
-def gait_map_data(params, R, phi, progress=True) -> dict:
-    """UVPDW gaits on R [m] x phi [rad] (rows R, gaitmap.gait_map) as the arrays of GaitMap.
+def _foot(params) -> str:
+    from semifoot_gen.models.registry import model_of
+
+    m = model_of(params)
+    return "no foot size" if m.foot_field is None else f"{m.foot_field}={m.foot_size(params)} m"
+
+
+def gait_map_data(params, R, phi, progress=True, controller=None) -> dict:
+    """Gaits on R [m] x phi [rad] (rows R, gaitmap.gait_map; phi the slopes gamma for Passive) as the arrays of GaitMap.
 
     ``seconds`` (wall time) is written as NaN so that the file is deterministic
     and still loads with ``GaitMap.load``.
     """
     from semifoot_gen.analysis.gaitmap import gait_map
 
-    arrays = gait_map(params, R, phi, progress=progress).as_arrays()
+    arrays = gait_map(params, R, phi, controller, progress=progress).as_arrays()
     arrays["seconds"] = np.nan
     return {k: np.asarray(v) for k, v in arrays.items()}
 
 
 def _gait_map_inputs(args):
-    from semifoot_gen.controllers import UVPDW
+    from semifoot_gen.controllers import UVPDW, Passive
 
     problems = A.output_file_problems(args.out, (".npz",))
     R = _gather(problems, parse_range, args.R, "R") if args.R is not None else None
@@ -226,17 +242,21 @@ def _gait_map_inputs(args):
                      swept={"R": R} if R is not None else None, notes=notes)
     if R is None and args.R is None and params is not None:
         R = np.linspace(0.0, 0.9 * _R_max(params), 10)
+    passive = _controller_name(args) == "passive"
     if phi is not None:
         for ph in dict.fromkeys((float(phi.min()), float(phi.max()))):
-            _gather(problems, lambda v: UVPDW(phi=v), ph)
-    if params is not None:
+            if passive and params is not None:  # the slopes of a passive map
+                _gather(problems, lambda v: params.replace(gamma=v), ph)
+            elif not passive:
+                _gather(problems, lambda v: UVPDW(phi=v), ph)
+    if params is not None and not passive:
         _gather(problems, UVPDW(phi=0.015).check, params)  # UVPDW maps need level ground
     if R is not None and phi is not None:
         problems += A.grid_memory_problems(R.size * phi.size, MAP_BYTES_PER_POINT, "the --R x --phi map")
     A.fail_if([f"--phi: {p}" if p.startswith("invalid UVPDW") else p for p in problems])
     for text in notes:
         A.note(text)
-    return params, R, phi
+    return params, R, phi, (Passive() if passive else None)
 
 
 def cmd_gait_map(args) -> int:
@@ -244,12 +264,13 @@ def cmd_gait_map(args) -> int:
     from semifoot_gen.analysis import gaitmap
     from semifoot_gen.analysis.gait import find_gait
 
-    params, R, phi = _gait_map_inputs(args)
-    data = gait_map_data(params, R, phi, progress=not args.quiet)
+    params, R, phi, ctrl = _gait_map_inputs(args)
+    data = gait_map_data(params, R, phi, progress=not args.quiet, controller=ctrl)
     options = {"find_gait": {**_keyword_defaults(find_gait), **getattr(gaitmap, "MAP_FIND_DEFAULTS", {})},
                "gait_map": _keyword_defaults(gaitmap.gait_map)}
     outputs.save_npz(args.out, data, outputs.provenance(params, kind="gait_map", grid={"R": R, "phi": phi}, options=options,
-                                                        controller="UVPDW", note="rows R [m], columns phi [rad]; seconds: NaN"))
+                                                        controller="UVPDW" if ctrl is None else repr(ctrl),
+                                                        note="rows R [m], columns phi [rad] (gamma when passive); seconds: NaN"))
     if not args.quiet:
         print(f"gait-map: {R.size} x {phi.size} (R x phi): {int(data['exists'].sum())} gaits, "
               f"{int(data['stable'].sum())} stable; wrote {args.out}")
@@ -277,11 +298,18 @@ def cmd_figures(args) -> int:
     return A.EXIT_OK
 
 
+def _workers(args):
+    """-j/--workers, checked (None: one per core)."""
+    if args.workers is not None and args.workers < 1:
+        raise CLIError(f"--workers {args.workers} must be >= 1")
+    return args.workers
+
+
 def cmd_claims(args) -> int:
     from semifoot_gen.reporting import claims
 
     A.fail_if(A.output_dir_problems(args.out))
-    report = claims.run_all(quick=args.quick, progress=not args.quiet)
+    report = claims.run_all(quick=args.quick, progress=not args.quiet, workers=_workers(args))
     paths = claims.write_report(report, args.out)
     print(claims.summary_line(report) + "; wrote " + ", ".join(str(p) for p in paths))
     return A.EXIT_OK if all(c["verdict"] != "error" for c in report["claims"]) else A.EXIT_FAILED
@@ -292,7 +320,7 @@ def cmd_paper(args) -> int:
 
     A.fail_if(A.output_dir_problems(args.out))
     t0 = time.perf_counter()
-    index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet)
+    index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet, workers=_workers(args))
     print(f"paper: wrote {index} in {time.perf_counter() - t0:.1f} s")
     return A.EXIT_OK
 

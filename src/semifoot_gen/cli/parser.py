@@ -38,7 +38,8 @@ def _add_compute(sub, fmt, cmds):
                        "phi [rad], or passive walking on the slope gamma [rad] of the parameters.  Exit 1 if not converged.",
                        epilog=UNITS, formatter_class=fmt)
     _add_param_args(p)
-    p.add_argument("--controller", choices=("uvpdw", "passive"), default="uvpdw", help="default uvpdw")
+    p.add_argument("--controller", choices=("uvpdw", "passive"), default=None,
+                   help="default uvpdw for a model with a hip to drive, else passive")
     p.add_argument("--phi", type=float, default=None,
                    help="virtual slope of UVPDW [rad], in (0, pi/4); default 0.015 (not allowed with --controller passive)")
     p.add_argument("-o", "--out", type=Path, help="write the gait to this .npz")
@@ -51,7 +52,11 @@ def _add_compute(sub, fmt, cmds):
     _add_param_args(p)
     p.add_argument("--R", metavar="RANGE", help="foot sizes [m] (the model's foot field); default 10 values from 0 to "
                    "0.9 x the model's largest (0:0.9:10 for a leg of 1 m)")
-    p.add_argument("--phi", metavar="RANGE", default="0.005:0.03:6", help="virtual slopes [rad], in (0, pi/4); default 0.005:0.03:6")
+    p.add_argument("--controller", choices=("uvpdw", "passive"), default=None,
+                   help="default uvpdw for a model with a hip to drive, else passive (then --phi gives the slopes gamma)")
+    p.add_argument("--phi", metavar="RANGE", default="0.005:0.03:6",
+                   help="virtual slopes [rad], in (0, pi/4), or the slopes gamma [rad] with --controller passive; "
+                   "default 0.005:0.03:6")
     p.add_argument("-o", "--out", type=Path, required=True, help="output .npz")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmds["gait_map"])
@@ -95,6 +100,9 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
         p.add_argument("--out", type=Path, required=True, help="output folder (created)")
         p.add_argument("--quick", action="store_true", help="coarse grids (seconds; for tests and a first look)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+        if name != "figures":
+            p.add_argument("-j", "--workers", type=int, default=None,
+                           help="worker processes for the independent claims and figures (default: one per core)")
         p.set_defaults(func=cmds[name])
     from semifoot_gen.cli import atlas as cli_atlas, shape as cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
 

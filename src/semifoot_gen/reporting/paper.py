@@ -20,16 +20,8 @@ from semifoot_gen import KneedParams
 from semifoot_gen import CompassParams
 
 
-def reproduce(out, quick=False, progress=True) -> Path:
-    out = Path(out)
-    (out / "figures").mkdir(parents=True, exist_ok=True)
-    (out / "data").mkdir(parents=True, exist_ok=True)
+def _fig6(out, quick, tc) -> list:
     params = CompassParams()
-    tc = outputs.toolchain()
-    made: list[tuple[str, str]] = []
-    t0 = time.perf_counter()
-
-    # Fig. 6
     if quick:
         R, al = np.linspace(0, 1, 21), np.linspace(0, 0.6, 13)
     else:
@@ -38,17 +30,19 @@ def reproduce(out, quick=False, progress=True) -> Path:
     outputs.save_npz(out / "data" / "fig6_singular_values.npz", d6,
                      outputs.provenance(params, kind="fig6", grid={"R": R, "alpha": al}, options={"quick": bool(quick)},
                                         note="sigma1, sigma2 [kg m^2] of N (eq. 20); rows R [m], columns alpha [rad]"))
-    made.append(("data/fig6_singular_values.npz", "sigma1, sigma2 over R x alpha (Fig. 6), minimising R per alpha"))
-    for f in figures.plot_fig6(d6, out / "figures", params):
-        made.append((str(f.relative_to(out)), _describe(f.name)))
+    made = [("data/fig6_singular_values.npz", "sigma1, sigma2 over R x alpha (Fig. 6), minimising R per alpha")]
+    return made + [(str(f.relative_to(out)), _describe(f.name)) for f in figures.plot_fig6(d6, out / "figures", params)]
 
-    # compass UVPDW gait
+
+def _gaits(out, quick, tc) -> list:
+    """The compass UVPDW gaits against R, and four steps of one of them."""
+    params = CompassParams()
     Rg = np.linspace(0.1, 0.5, 3) if quick else np.round(np.arange(0.0, 0.801, 0.02), 10)
-    fam = figures.gait_family_data(params, 0.015, Rg, progress=progress)
+    fam = figures.gait_family_data(params, 0.015, Rg, progress=False)
     outputs.save_npz(out / "data" / "uvpdw_gaits_vs_R.npz", fam,
                      outputs.provenance(params, kind="uvpdw_gait_family", grid={"R": Rg}, options={"quick": bool(quick)},
                                         controller="UVPDW(phi=0.015)", phi=0.015))
-    made.append(("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers"))
+    made = [("data/uvpdw_gaits_vs_R.npz", "compass UVPDW gaits (phi = 0.015 rad) against R: speed, period, |dE_hs|, multipliers")]
     for f in figures.plot_gait_metrics(fam, out / "figures" / "gait_vs_R", title="Compass UVPDW gaits against R (phi = 0.015 rad, Table I)"):
         made.append((str(f.relative_to(out)), _describe(f.name)))
     k = figures.pick_gait(fam)
@@ -61,12 +55,34 @@ def reproduce(out, quick=False, progress=True) -> Path:
         made.append(("data/uvpdw_trajectory.npz", f"four steps of the UVPDW gait at R = {pk.R:g} m"))
         for f in figures.plot_stick(traj, out / "figures" / "gait_stick") + figures.plot_phase(traj, out / "figures" / "gait_phase"):
             made.append((str(f.relative_to(out)), _describe(f.name)))
-    kmeta = {"params": outputs.params_record(KneedParams(R=0.4)), "toolchain": tc, "phi": 0.015}
-    for f in figures.kneed_figures(out / "figures", out / "data", kmeta):
-        made.append((str(Path(f).resolve().relative_to(out.resolve())), _describe(Path(f).name)))
+    return made
 
-    # claims
-    report = claims.run_all(quick=quick, progress=progress)
+
+def _kneed(out, quick, tc) -> list:
+    kmeta = {"params": outputs.params_record(KneedParams(R=0.4)), "toolchain": tc, "phi": 0.015}
+    return [(str(Path(f).resolve().relative_to(out.resolve())), _describe(Path(f).name))
+            for f in figures.kneed_figures(out / "figures", out / "data", kmeta)]
+
+
+def reproduce(out, quick=False, progress=True, workers=None) -> Path:
+    """Every figure, its data and the claims report into ``out``, the independent parts in ``workers`` processes.
+
+    workers: default one per core (reporting/tasks.py); 1 runs everything in this process.  The claims start
+    first (the slowest first), then the figures; the convex-foot figures follow from the claims.
+    """
+    from semifoot_gen.reporting.tasks import run_tasks
+
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    (out / "data").mkdir(parents=True, exist_ok=True)
+    tc = outputs.toolchain()
+    t0 = time.perf_counter()
+    ctasks = claims.claim_tasks(quick)
+    figs = [(name, fn, {"out": out, "quick": bool(quick), "tc": tc}) for name, fn in
+            (("figures:gaits", _gaits), ("figures:kneed", _kneed), ("figures:fig6", _fig6))]
+    results = run_tasks(ctasks[:1] + figs + ctasks[1:], workers=workers, progress=progress, desc="paper")
+    made = [m for name, _, _ in figs for m in results[name]]
+    report = claims.collect(results, quick)
     claims.write_report(report, out)
     made += [("claims.md", "the claims report"), ("claims.json", "the same, for programs")]
 

@@ -79,24 +79,43 @@ def quick_inputs() -> dict:
     }
 
 
-def run_all(quick=False, progress=True, only=None) -> dict:
-    from tqdm import tqdm
+# the claims that take longest, started first (measured seconds of a full run on 2 cores, README)
+SLOW_FIRST = ("uvpdw_needs_R", "speed_rises_with_R", "rterm_of_dXg_small", "beyond_optimal_foot", "beyond_speed_vs_e")
 
-    inputs = quick_inputs() if quick else {}
-    results = []
+
+def run_one(cid: str, quick: bool = False) -> dict:
+    """One claim (a crashed check becomes an "error" claim with its traceback); ``seconds`` its wall time."""
+    inputs = quick_inputs().get(cid, {}) if quick else {}
+    t0 = time.perf_counter()
+    try:
+        c = CHECKS[cid](**inputs)
+    except Exception as exc:  # noqa: BLE001  (a crashed check is reported, never hidden)
+        c = claim(cid, "", "error", "", {"summary": f"{type(exc).__name__}: {exc}",
+                                         "traceback": traceback.format_exc(limit=4)}, {})
+    c["seconds"] = round(time.perf_counter() - t0, 2)
+    if inputs:
+        c["quick_grid"] = True  # this verdict comes from the coarse grid of quick_inputs()
+    return c
+
+
+def claim_tasks(quick=False, only=None) -> list:
+    """The report tasks (reporting/tasks.py) of the claims, the slow ones first."""
     ids = [i for i in CHECKS if only is None or i in only]
-    for cid in tqdm(ids, desc="claims", disable=None if progress else True):
-        t0 = time.perf_counter()
-        try:
-            c = CHECKS[cid](**inputs.get(cid, {}))
-        except Exception as exc:  # noqa: BLE001  (a crashed check is reported, never hidden)
-            c = claim(cid, "", "error", "", {"summary": f"{type(exc).__name__}: {exc}",
-                                             "traceback": traceback.format_exc(limit=4)}, {})
-        c["seconds"] = round(time.perf_counter() - t0, 2)
-        if cid in inputs:
-            c["quick_grid"] = True  # this verdict comes from the coarse grid of quick_inputs()
-        results.append(c)
-    return {"claims": results, "quick": bool(quick)}
+    ids.sort(key=lambda i: SLOW_FIRST.index(i) if i in SLOW_FIRST else len(SLOW_FIRST))
+    return [(f"claim:{i}", run_one, {"cid": i, "quick": bool(quick)}) for i in ids]
+
+
+def collect(results: dict, quick=False, only=None) -> dict:
+    """The report from the task results, in the order of CHECKS."""
+    return {"claims": [results[f"claim:{i}"] for i in CHECKS if only is None or i in only], "quick": bool(quick)}
+
+
+def run_all(quick=False, progress=True, only=None, workers=None) -> dict:
+    """Every claim (or ``only`` those), in ``workers`` processes (default one per core; 1: in this process)."""
+    from semifoot_gen.reporting.tasks import run_tasks
+
+    results = run_tasks(claim_tasks(quick, only), workers=workers, progress=progress, desc="claims")
+    return collect(results, quick, only)
 
 
 def summary_line(report) -> str:
@@ -113,7 +132,7 @@ def write_report(report, out) -> list[Path]:
     from semifoot_gen.reporting import outputs
 
     out = Path(out)
-    clean = [{k: v for k, v in c.items() if k != "seconds"} for c in report["claims"]]
+    clean = list(report["claims"])  # each with its wall time ``seconds``
     meta = outputs.provenance(kind="claims", options={"quick": bool(report.get("quick"))},
                               quick_grids=[c["id"] for c in clean if c.get("quick_grid")])
     js = outputs.save_json(out / "claims.json", clean, meta)
