@@ -173,13 +173,19 @@ def test_fixed_point_residual_and_energy_balance(params, ctrl):
     assert g.multipliers.shape == (3,)
 
 
-def test_multipliers_agree_between_two_fd_steps():
+def test_exact_multipliers_agree_with_central_differences_at_two_steps():
+    """The exact multipliers (monodromy of the variational equations, the default route) against an independent
+    route: central differences of whole steps of the step map, at two relative steps.  Their truncation error is
+    O(fd_step^2) (measured: 4e-8 at 1e-4, 4e-10 at 1e-5, 6e-10 at 1e-6, where the integrator's rtol 1e-10 / fd_step
+    takes over), so both must agree with the exact route to 1e-8, and hence with each other."""
     for params, ctrl in ((CompassParams(gamma=GAMMA, R=0.2), Passive()), (CompassParams(R=0.4), UVPDW(phi=0.02))):
         g = find_gait(params, ctrl)
         assert g.converged
-        m5 = np.sort_complex(floquet_multipliers(params, ctrl, g.state, fd_step=1e-5))
-        m6 = np.sort_complex(floquet_multipliers(params, ctrl, g.state, fd_step=1e-6))
-        np.testing.assert_allclose(m5, m6, atol=1e-5)
+        exact = np.sort_complex(floquet_multipliers(params, ctrl, g.state))
+        np.testing.assert_allclose(exact, np.sort_complex(g.multipliers), rtol=0, atol=1e-14)
+        for h in (1e-5, 1e-6):
+            fd = np.sort_complex(floquet_multipliers(params, ctrl, g.state, jacobian="central", fd_step=h))
+            np.testing.assert_allclose(fd, exact, rtol=0, atol=1e-8, err_msg=f"fd_step={h}")
 
 
 def test_not_converged_has_a_reason():
