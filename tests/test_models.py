@@ -57,9 +57,16 @@ def test_energy_balance_of_the_steady_gait(case):
 
 
 def test_multipliers_agree_between_routes(case):
+    """The exact multipliers (the variational equations' monodromy: g.multipliers and floquet_multipliers' default)
+    against an independent route, central differences of the model's own step map (whole steps, no derivative
+    kernel), at two relative steps.  The differences' error is O(fd_step^2) down to the integrator's
+    rtol / fd_step (measured on every registered model: <= 2.6e-9 at 1e-5, <= 7.4e-10 at 1e-6)."""
     model, params, ctrl, g = case
-    m = sg.floquet_multipliers(params, ctrl, g.state)
-    np.testing.assert_allclose(np.sort(np.abs(m)), np.sort(np.abs(g.multipliers)), atol=1e-7)
+    exact = np.sort_complex(g.multipliers)
+    np.testing.assert_allclose(np.sort_complex(sg.floquet_multipliers(params, ctrl, g.state)), exact, rtol=0, atol=1e-14)
+    for h in (1e-5, 1e-6):
+        fd = np.sort_complex(sg.floquet_multipliers(params, ctrl, g.state, jacobian="central", fd_step=h))
+        np.testing.assert_allclose(fd, exact, rtol=0, atol=1e-8, err_msg=f"{model.name}, fd_step={h}")
     # a central Newton Jacobian finds the same gait
     g2 = sg.find_gait(params, ctrl, g.state, jacobian="central", halvings=30)
     np.testing.assert_allclose(g2.state, g.state, atol=1e-9)
