@@ -393,8 +393,12 @@ def test_impact_functions_accept_kneed_params():
     np.testing.assert_array_equal(sg.impact_matrix(p, al), sg.impact_matrix(c, al))
     s1, s2 = sg.impact_singular_values(p, al)
     assert np.all(s1 >= s2) and np.all(s2 >= -1e-12)
-    a, b = sg.sv_sweep(p, np.array([0.0, 0.2, 0.4]), al)
-    assert a.shape == (3, 7)
+    Rs = np.array([0.0, 0.2, 0.4])
+    a, b = sg.sv_sweep(p, Rs, al)
+    # point by point: the singular values of the kneed model's own impact_matrix at each (R, alpha)
+    ref = np.array([[np.linalg.svd(sg.impact_matrix(p.replace(R=r), x), compute_uv=False) for x in al] for r in Rs])
+    np.testing.assert_allclose(a, ref[..., 0], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(b, ref[..., 1], rtol=0, atol=1e-12 * ref[..., 0].max())
     with pytest.raises(InputError):
         sg.sv_sweep(p, np.array([0.0, 1.5]), al)  # R above l1
     # Delta E = -1/2 dth^T N dth (eq. 21) for the kneed heel-strike on level ground

@@ -103,7 +103,52 @@ def test_continuation_and_map(case):
     assert fam2.converged.all()
     m = sg.gait_map(params, R=[R, R * 0.95], phi=[ctrl.phi], progress=False)
     assert m.exists.all() and m.state.shape == (2, 1, model.n_state)
-    np.testing.assert_allclose(m.state[0, 0], g.state, atol=1e-6)
+    # the same fixed point: Newton stops at a residual below 1e-11 (find_gait's tol), the map's point from its own
+    # start; with multipliers <= 0.6 in modulus two such points differ by < 1e-11 / (1 - 0.6), far below 1e-9
+    np.testing.assert_allclose(m.state[0, 0], g.state, rtol=0, atol=1e-9)
+
+
+def _com_velocity(model, params, y, h=1e-6):
+    """World-frame CoM velocity (X, Z) [m/s] from the position kernels com_x, com_z alone (a central difference
+    along dtheta, error ~ h^2; no velocity or force kernel)."""
+    K, nd, p = model.kernels, model.n_dof, model.vector(params)
+    th, dth = np.asarray(y[:nd], float), np.asarray(y[nd:], float)
+    up, dn = th + h * dth, th - h * dth
+    return np.array([K.com_x(up, p) - K.com_x(dn, p), K.com_z(up, p) - K.com_z(dn, p)]) / (2 * h)
+
+
+def _momentum_balance(model, params, ctrl, state):
+    """One step of a periodic gait: the ground's impulse along and normal to the slope, and the closed form.
+
+    Linear momentum of the whole walker (the hip torque is internal) changes by gravity and the ground only.  The
+    post-impact state repeats, so over one period T the momentum returns: along the slope direction
+    t = (cos g, -sin g) and its normal n = (sin g, cos g) (g = gamma),
+
+        int F_t dt + J_t = -M g sin(gamma) T,        int F_n dt + J_n = M g cos(gamma) T,
+
+    J the impulses of the ground: at heel-strike on the landing foot (Impacts.ground_impulse; the trailing foot
+    leaves with none), at a knee-strike on the stance foot (not reported by the model, whose knee-strike impulse is
+    the knee torque's: it is the CoM momentum jump M dv_G there, from the position kernels).  The integral is
+    Simpson's rule per phase over samples <= 1 ms apart: its error is measured below 4e-8 M g T (the kneed
+    free-knee phase's fast start); a wrong force kernel (one mass or term) misses by percent."""
+    from scipy.integrate import simpson
+
+    tr = sg.simulate(params, ctrl, state, steps=1, h_max=1e-3)
+    F = sg.contact_forces(params, tr)
+    t = tr.t
+    phases = [s for s in np.split(np.arange(t.size), np.flatnonzero(np.diff(t) == 0.0) + 1) if s.size > 1]
+    assert sum(s.size for s in phases) == t.size - 1  # every sample but the post-heel-strike one of step 1
+    I = np.array([sum(simpson(F[s, k], x=t[s]) for s in phases) for k in (0, 1)])
+    g_ = params.gamma
+    t_dir, n_dir = np.array([math.cos(g_), -math.sin(g_)]), np.array([math.sin(g_), math.cos(g_)])
+    J = tr.impacts.ground_impulse(g_)[0].copy()
+    other = tr.events.kind != "heel_strike"
+    for ym, yp in zip(tr.events.state_minus[other], tr.events.state_plus[other]):
+        dv = params.M * (_com_velocity(model, params, yp) - _com_velocity(model, params, ym))
+        J += [t_dir @ dv, n_dir @ dv]
+    T = tr.impacts.t[0]
+    MgT = params.M * params.g * T
+    return I + J, np.array([-MgT * math.sin(g_), MgT * math.cos(g_)]), MgT
 
 
 def test_contact_check_and_forces(case):
@@ -113,11 +158,21 @@ def test_contact_check_and_forces(case):
     tr = sg.simulate(params, ctrl, g.state, steps=1)
     F = sg.contact_forces(params, tr)
     assert F.shape == (tr.t.size, 2)
-    # the average normal force over the step carries the weight (no vertical net momentum change per period)
-    t = tr.t
-    Fn = F[:, 1]
-    mean = np.sum(0.5 * (Fn[1:] + Fn[:-1]) * np.diff(t)) / (t[-1] - t[0])
-    assert 0.5 * params.M * params.g < mean < 1.5 * params.M * params.g
+    assert cc.normal_impulse == tr.impacts.ground_impulse(params.gamma)[0, 1] and cc.min_normal_force == F[:, 1].min()
+    # the ground's impulse over one period balances gravity's exactly (closed form: linear momentum)
+    got, want, MgT = _momentum_balance(model, params, ctrl, g.state)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-7 * MgT)
+
+
+def test_momentum_balance_on_a_slope():
+    """The same balance for a passive compass gait on a 3 deg slope, where both gravity components count."""
+    model = next(m for m in MODELS if m.name == "compass")
+    params, ctrl = sg.CompassParams(R=0.2, gamma=math.radians(3.0)), sg.Passive()
+    g = sg.find_gait(params, ctrl)
+    assert g.converged, g.reason
+    got, want, MgT = _momentum_balance(model, params, ctrl, g.state)
+    assert abs(want[0]) > 0.05 * MgT  # sin(3 deg): the along-slope part is not trivially zero
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-7 * MgT)
 
 
 def test_speed_decomposition_runs(case):
@@ -133,8 +188,12 @@ def test_impact_capabilities(case):
     N = sg.impact_matrix(params, g.alpha)
     w = g.pre_impact[[model.kernels.X_DTHETA1, model.kernels.X_DTHETA2]]
     assert 0.5 * w @ N @ w == pytest.approx(g.heel_strike_loss, rel=1e-8)  # eq. (21)
-    s1, s2 = sg.sv_sweep(params, [0.0, params.R], [0.1, 0.2])
-    assert s1.shape == (2, 2) and np.all(s1 >= s2)
+    # sv_sweep (the model's parallel grid kernel) point by point against the singular values of impact_matrix
+    R, al = [0.0, 0.5 * params.R, params.R], [0.05, 0.2, 0.4]
+    s1, s2 = sg.sv_sweep(params, R, al)
+    ref = np.array([[np.linalg.svd(sg.impact_matrix(params.replace(R=r), a), compute_uv=False) for a in al] for r in R])
+    np.testing.assert_allclose(s1, ref[..., 0], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(s2, ref[..., 1], rtol=0, atol=1e-12 * ref[..., 0].max())
 
 
 @pytest.mark.parametrize("model", MODELS, ids=IDS)
