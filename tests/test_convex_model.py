@@ -50,14 +50,20 @@ def test_compass_special_case_N():
 
 @pytest.mark.parametrize("ctrl", [Passive(), UVPDW(phi=0.01)], ids=["passive", "uvpdw"])
 def test_compass_special_case_gait(ctrl):
-    """find_gait on both models from their own guesses: state, period to 1e-10; multipliers to 1e-6 (finite differences)."""
+    """find_gait on both models from their own guesses: state, period, Jacobian and multipliers to 1e-10.
+
+    Both multiplier sets are exact now (each model's variational equations, integrated with its state), not finite
+    differences: they differ only by the round-off of two separately derived kernels (measured: 1e-14 in the
+    multipliers, 1e-13 in the Jacobian), so they are held to the states' 1e-10, not the 1e-6 that central
+    differences needed; a 1e-7 slip in one of the convex model's derivatives moves them by ~1e-8."""
     pc, pv = pair(gamma=GAM if ctrl.name == "passive" else 0.0)
     a = find_gait(pc, ctrl, search="guesses")
     b = find_gait(pv, ctrl, search="guesses")
     assert a.converged and b.converged
     assert np.abs(a.state - b.state).max() < 1e-10
     assert abs(a.period - b.period) < 1e-10
-    assert np.abs(np.sort_complex(a.multipliers) - np.sort_complex(b.multipliers)).max() < 1e-6
+    assert np.abs(a.jacobian - b.jacobian).max() < 1e-10
+    assert np.abs(np.sort_complex(a.multipliers) - np.sort_complex(b.multipliers)).max() < 1e-10
 
 
 def _continued(p, ctrl, e_end, steps):

@@ -174,7 +174,7 @@ def states(par, mode, kind, count, seed, c):
             found.append(y)
             if len(found) == count:
                 return found
-    pytest.skip(f"no {kind} state in mode {mode}")
+    raise AssertionError(f"no {kind} state in mode {mode} in 400 draws: the generator or the model's gaps are broken")
 
 
 MODES = [(s, m) for s in SHAPES for m in (CV.ROLLING, CV.TOE, CV.HEEL) if m == CV.ROLLING or s in FINITE]
@@ -385,9 +385,45 @@ def test_checker_rejects():
             assert_jac(bad, fds, "perturbed")
 
 
+@nb.njit
+def _call5(f, a, b, c, d, e):
+    return f(a, b, c, d, e)
+
+
+@nb.njit
+def _call6(f, a, b, c, d, e, g):
+    return f(a, b, c, d, e, g)
+
+
+@nb.njit
+def _call7(f, a, b, c, d, e, g, h):
+    return f(a, b, c, d, e, g, h)
+
+
 def test_jac_funcs_compile():
-    """The three cfuncs of each variant compile with the signatures of hybrid/layout.py."""
-    assert len(MODEL.jac_funcs) == 3 and len(MODEL.wide_jac_funcs) == 3
+    """The three cfuncs of each variant compile with the signatures of hybrid/layout.py (the reference: layout's
+    FLOW_JAC_SIG, JUMP_JAC_SIG, SECTION_JAC_SIG), and, called through those signatures from compiled code as the
+    engine calls them, return the numbers of the plain functions they were compiled from."""
+    par = SHAPES["finite_curved"]
+    p, c = engine_vector(par), armed_c(CV.ROLLING, "uvpdw")
+    y = random_state(par, CV.ROLLING, np.random.default_rng(7))
+    ys = states(par, CV.ROLLING, "strike", 1, 2, c)[0]
+    x = np.array([MODEL.capability("strike_configuration")(par, 0.22)[1], 1.1, 0.4])
+    yx = MODEL.full_state(x, p)
+    nw = N + p.size + c.size
+    sigs = (L.FLOW_JAC_SIG, L.JUMP_JAC_SIG, L.SECTION_JAC_SIG)
+    for cfuncs, plain in ((MODEL.jac_funcs, MODEL.variational), (MODEL.wide_jac_funcs, MODEL.wide_variational)):
+        assert len(cfuncs) == 3
+        for f, sig in zip(cfuncs, sigs):
+            assert f._sig == sig, (f._sig, sig)
+        calls = ((_call6, (CV.ROLLING, 0.0, y, p, c), (N * (nw + 1),)),
+                 (_call7, (CV.ROLLING, 0.0, ys, p, c), (nw, (N + 1) * nw)),
+                 (_call5, (x, yx, p), (N * (3 + p.size), 3 * (N + p.size))))
+        for f, pf, (via, args, sizes) in zip(cfuncs, plain, calls):
+            got, want = [np.full(k, np.nan) for k in sizes], [np.full(k, np.nan) for k in sizes]
+            assert via(f, *args, *got) == pf(*args, *want) == 0
+            for u, v in zip(got, want):
+                np.testing.assert_array_equal(u, v)
 
 
 @pytest.mark.parametrize("wide", [False, True], ids=["state_only", "wide"])
