@@ -103,5 +103,13 @@ def test_generic_analyses_on_convex():
     assert g.converged, g.reason
     cc = contact_check(p, UVPDW(phi=0.01), g)
     assert cc.min_normal_force > 0 and cc.normal_impulse > 0
-    fam = continuation(p.replace(gamma=math.radians(3)), Passive(), "e", [0.02, 0.03], search="guesses")
-    assert len(fam.gaits) == 2
+    ps = p.replace(gamma=math.radians(3))
+    fam = continuation(ps, Passive(), "e", [0.02, 0.03], search="guesses")
+    assert len(fam.gaits) == 2 and fam.converged.all(), fam.status
+    # each member is the gait find_gait finds on its own at that e (from the model's guesses, not the family's
+    # prediction): the same fixed point to well within Newton's tolerance
+    for e, g in zip((0.02, 0.03), fam.gaits):
+        ref = find_gait(ps.replace(e=e), Passive(), search="guesses")
+        assert ref.converged, ref.reason
+        np.testing.assert_allclose(g.state, ref.state, rtol=0, atol=1e-9, err_msg=f"e = {e}")
+        assert g.period == pytest.approx(ref.period, rel=1e-9)

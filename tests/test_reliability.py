@@ -415,17 +415,16 @@ def test_sweep_kneed_and_gait_map_file_loads_with_gaitmap_load(tmp_path, capsys)
     assert m.exists.shape == (1, 1) and json.loads(json.dumps(outputs.load_provenance(f)["grid"]))["phi"] == [0.015]
 
 
-def test_sigint_during_a_sweep_exits_130_within_a_second_and_keeps_the_old_file(tmp_path):
+def test_sigint_during_a_sweep_exits_130_and_keeps_the_old_file(tmp_path):
     path = tmp_path / "big.npz"
     outputs.save_npz(path, {"a": np.zeros(1)}, {"kind": "old"})
     old = path.read_bytes()
     p = subprocess.Popen([PY, "-m", "semifoot_gen.cli", "sweep", "-q", "--R", "0:1:4000", "--alpha", "0:0.6:1000", "-o", str(path)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for_write(path, _stamp(path), timeout=120)  # the sweep is done, the 64 MB file is being written
-    t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=30)
-    assert time.monotonic() - t0 < 1.0 and p.returncode == 130, err
+    _, err = p.communicate(timeout=60)  # a hang guard only (no speed claim; the timing is in bench/)
+    assert p.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert path.read_bytes() == old and [q.name for q in tmp_path.iterdir()] == ["big.npz"]
 

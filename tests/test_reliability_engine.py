@@ -17,6 +17,7 @@ from hypothesis import given, settings, strategies as st
 from semifoot_gen import claims, outputs
 from semifoot_gen.analysis.contact import contact_check, contact_forces
 from semifoot_gen.analysis.continuation import continuation
+from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE
 from semifoot_gen.analysis.gait import find_gait, floquet_multipliers
 from semifoot_gen.analysis.gaitmap import GaitMap, gait_map
 from semifoot_gen.analysis.simulate import simulate
@@ -90,22 +91,19 @@ CTRL_C = textwrap.dedent("""
 """)
 
 
-def test_ctrl_c_stops_a_gait_map_within_about_a_second_and_writes_nothing(tmp_path):
+def test_ctrl_c_stops_a_gait_map_and_writes_nothing(tmp_path):
     out = tmp_path / "m.npz"
     proc = subprocess.Popen([sys.executable, "-c", CTRL_C, str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
     try:
         assert proc.stdout.readline().strip() == "ready"
         time.sleep(1.5)  # the map is running (1600 points take minutes)
-        t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-        took = time.monotonic() - t0
+        rc = proc.wait(timeout=60)  # a hang guard only: the map left alone runs for minutes (no speed claim)
     finally:
         proc.kill()
         proc.wait()
-    assert "KeyboardInterrupt" in proc.stderr.read()
-    assert took < 2.5, f"Ctrl-C took {took:.1f} s"
+    assert rc != 0 and "KeyboardInterrupt" in proc.stderr.read()
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
@@ -123,9 +121,9 @@ def test_point_timeout_marks_the_point_and_the_map_carries_on(gait):
 def test_tiny_h_max_or_huge_t_max_stop_fast_with_step_limit(gait):
     # regression check: the rewritten engine bounds every phase by max_steps
     for kw, state in ((dict(t_max=1e7), [0.0, 0.0, 0.0, 0.0]), (dict(h_max=1e-9), gait.state)):
-        t0 = time.perf_counter()
         tr = simulate(CompassParams(), Passive(), state, check=False, **kw)
-        assert tr.status == "step_limit" and time.perf_counter() - t0 < 20, kw
+        # the behaviour, not a clock: the phase stopped at the step bound (the samples are its accepted steps)
+        assert tr.status == "step_limit" and tr.steps == 0 and tr.t.size <= MAX_STEPS_PER_PHASE + 2, (kw, tr.t.size)
         assert "step" in tr.message
 
 
@@ -137,12 +135,10 @@ def test_unknown_find_options_raise_at_once_in_every_entry_point():
              lambda **k: speed_decomposition(P, C, [0.2, 0.3], R_ref=0.1, **k),
              lambda **k: find_gait(P, C, **k)]
     for call in calls:
-        t0 = time.perf_counter()
         with pytest.raises(InputError, match="bogus"):
             call(bogus=1)
         with pytest.raises(InputError, match="scuff_tol"):
             call(scuff_tol=1e-3)  # a kneed option, not the compass model's
-        assert time.perf_counter() - t0 < 2
     with pytest.raises(InputError, match="scuff_tol"):
         gait_map(KneedParams(R=0.4), [0.4], [0.015], progress=False, scuff_tol=-1.0)
 

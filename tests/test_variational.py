@@ -173,11 +173,10 @@ def test_jump_jacobian(model, ctrl):
 
         _assert_close(D, fr, v, skip)
         _state_only(Ds, D, fr, v, n, rows=slice(0, n))
-        if np.any(G != 0.0):
-            _assert_close(G[None, :], fg, v, skip)
-            _state_only(Gs[None, :], G[None, :], fg, v, n)
-        else:
-            assert np.all(Gs == 0.0)
+        # always compared: a guard gradient wrongly returned as zeros must meet the guard's differences
+        # (where the guard is locally constant, both are zero)
+        _assert_close(G[None, :], fg, v, skip)
+        _state_only(Gs[None, :], G[None, :], fg, v, n)
 
 
 @pytest.mark.parametrize("model", VARIATIONAL, ids=lambda m: m.name)
