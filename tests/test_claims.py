@@ -6,6 +6,8 @@ import json
 import types
 
 import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
 
 from semifoot_gen import claims, outputs, printed
 from semifoot_gen.params import CompassParams
@@ -24,9 +26,37 @@ def test_sigma1_monotonicity_verdict_follows_the_grid():
     # the counterexample is checked against the paper's own printed matrices (eqs. 10-20), numpy only
     cx = c["evidence"]["largest_counterexample"]
     assert cx["paper_route_sigma1_at_R_min"] < cx["paper_route_sigma1_at_R_eq_l"]
+    # independent route: sigma1 of N = H^T J_I^T X_I^-1 J_I H (eq. 20) from the paper's printed M_i, J_I (28), H (17)
+    # (printed.py, numpy only; not the generated kernels), minimised over R by scipy's bounded search
+    P = CompassParams()
+    for r in rows:
+        a = r["alpha"]
+        s1 = [_sigma1_printed(P.replace(R=R), a) for R in R5]
+        assert r["sigma1_at_R_eq_l"] == pytest.approx(_sigma1_printed(P.replace(R=P.l), a), rel=1e-11)
+        if a == 0.0:  # eq. (40): sigma1 = 2 N_{alpha=0} for every R, no minimiser to compare
+            assert np.ptp(s1) < 1e-12 * s1[0]
+            continue
+        assert np.any(np.diff(s1) > 1e-9 * s1[0])  # the rise that makes the verdict "fails", by the printed route
+        i = int(np.argmin(s1))
+        ref = minimize_scalar(lambda R: _sigma1_printed(P.replace(R=R), a), bounds=(R5[i - 1], R5[min(i + 1, 10)]),
+                              method="bounded", options={"xatol": 1e-10})
+        assert r["sigma1_min"] == pytest.approx(ref.fun, rel=1e-11)
+        assert abs(r["R_min"] - ref.x) < 1e-6  # a flat minimum: R is fixed to ~sqrt(eps) relative by the value
     # restricted to R <= 0.8 m, sigma1 does decrease with R: the verdict moves to holds
-    c2 = claims.check_sigma1_monotone(CompassParams(), np.linspace(0, 0.8, 9), A5)
+    R8 = np.linspace(0, 0.8, 9)
+    c2 = claims.check_sigma1_monotone(CompassParams(), R8, A5)
     assert c2["verdict"] == "holds"
+    for a in A5:  # and the printed route agrees: non-increasing in R on that grid for every alpha
+        assert np.all(np.diff([_sigma1_printed(P.replace(R=R), a) for R in R8]) <= 1e-12)
+
+
+def _sigma1_printed(p, a):
+    """sigma1 of N(alpha) from the paper's printed matrices (eqs. 10-20, 28, 17) at theta1 = -theta2 = alpha."""
+    Mb = np.zeros((6, 6))
+    Mb[:3, :3], Mb[3:, 3:] = printed.M_i(p, a), printed.M_i(p, -a)
+    J, H = printed.J_I(p, a, -a), printed.H(p, a, -a)
+    N = H.T @ J.T @ np.linalg.solve(J @ np.linalg.solve(Mb, J.T), J @ H)
+    return float(np.linalg.svd(N, compute_uv=False)[0])
 
 
 def test_optimal_R_verdict_moves():
@@ -98,23 +128,62 @@ def test_rterm_verdict_moves_with_threshold():
     c = claims.check_rterm_small(threshold=0.05, **kw)
     assert c["verdict"] == "holds"
     rows = [r for r in c["evidence"]["rows"] if r["gait"]]
-    # the exact integral R [theta1 - sin theta1] agrees with integrating the sampled R-term
+    # the closed form R [theta1 - sin theta1] (the exact integral of the R-term R dtheta1 (1 - cos theta1)) against an
+    # independent quadrature: Simpson's rule over the gait's stance phase sampled <= 1 ms apart (error << 1e-8)
+    from scipy.integrate import simpson
+
+    from semifoot_gen import UVPDW, find_gait, simulate
+
     for r in rows:
-        assert abs(r["R_term_advance"] - r["R_term_advance_numeric"]) < 0.02 * abs(r["R_term_advance"])
+        p = CompassParams(R=r["R"])
+        g = find_gait(p, UVPDW(phi=0.015))
+        assert g.alpha == pytest.approx(r["alpha"], rel=1e-9)
+        tr = simulate(p, UVPDW(phi=0.015), g.state, steps=1, h_max=1e-3)
+        s = tr.step == 0
+        th1, w1 = tr.theta[s, 0], tr.dtheta[s, 0]
+        ref = simpson(p.R * w1 * (1 - np.cos(th1)), x=tr.t[s])
+        assert r["R_term_advance"] == pytest.approx(ref, rel=1e-8)
+        # the report's own trapezoid over the integrator's steps (<= 0.05 s) is evidence only: its O(h^2) error is
+        # measured at 0.41 % here (R = 0.2, 0.3 m), held below 1 % (was 2 %; the closed form is held above at 1e-8)
+        assert abs(r["R_term_advance_numeric"] - ref) < 1e-2 * abs(ref)
     tiny = min(abs(r["share"]) for r in rows) * 0.5
     assert claims.check_rterm_small(threshold=tiny, **kw)["verdict"] == "fails"
 
 
+def _split_by_hand(P, phi, R_ref, R):
+    """The speed split from independent runs of the four walkers, each found on its own by find_gait (not speed.py's
+    continuation): stance dynamics with one radius, the heel-strike map (impact_params) with the other.  The parts
+    average the two orders of switching the effects on; returns (v0, gain, heel-strike part, stance part)."""
+    from semifoot_gen import UVPDW, find_gait
+
+    def v(stance, impact):
+        g = find_gait(P.replace(R=stance), UVPDW(phi=phi), impact_params=P.replace(R=impact))
+        assert g.converged, g.reason
+        return g.speed
+
+    v0, v_full, v_stance, v_coll = v(R_ref, R_ref), v(R, R), v(R, R_ref), v(R_ref, R)
+    return v0, v_full - v0, 0.5 * ((v_coll - v0) + (v_full - v_stance)), 0.5 * ((v_stance - v0) + (v_full - v_coll))
+
+
 def test_speed_split_is_exact_and_verdict_moves():
-    c = claims.check_speed_rises_with_R(CompassParams(), R_values=np.array([0.2, 0.3]), holds_share=0.9)
-    rows = [r for r in c["evidence"]["split"]["rows"] if "gain" in r]
-    assert rows
-    for r in rows:
-        assert abs(r["heel_strike_part"] + r["stance_part"] - r["gain"]) < 1e-12
-    share = rows[-1]["heel_strike_share"]
-    # the verdict is a function of the share and the threshold
-    expect = "fails" if share <= 0.5 else ("holds" if share >= 0.9 else "qualified")
-    assert c["verdict"] == expect
-    if share > 0.5:
-        c2 = claims.check_speed_rises_with_R(CompassParams(), R_values=np.array([0.2, 0.3]), holds_share=share * 0.99)
-        assert c2["verdict"] == "holds"
+    """The split's parts against independent runs of the split walkers, and the verdict against the claim's statement
+    (speed rises; heel-strike share <= 1/2: fails, >= holds_share: holds, qualified between) with that share."""
+    P, phi = CompassParams(), 0.015
+    for (R_ref, R), expect in (((0.3, 0.4), "qualified"), ((0.2, 0.3), "fails")):
+        kw = dict(R_values=np.array([R_ref, R]))
+        c = claims.check_speed_rises_with_R(P, phi, holds_share=0.9, **kw)
+        rows = [r for r in c["evidence"]["split"]["rows"] if "gain" in r]
+        assert len(rows) == 1
+        row = rows[0]
+        v0, gain, hs_part, st_part = _split_by_hand(P, phi, R_ref, R)
+        assert gain > 0 and row["gain"] == pytest.approx(gain, rel=1e-8)
+        assert row["heel_strike_part"] == pytest.approx(hs_part, rel=1e-7)
+        assert row["stance_part"] == pytest.approx(st_part, rel=1e-7)
+        share = hs_part / gain
+        assert row["heel_strike_share"] == pytest.approx(share, rel=1e-7)
+        # measured by hand: share 0.617 from R = 0.3 to 0.4 m, 0.488 from 0.2 to 0.3 m (the paper's claim fails there)
+        assert ("fails" if share <= 0.5 else ("holds" if share >= 0.9 else "qualified")) == expect
+        assert c["verdict"] == expect
+        if expect == "qualified":  # the threshold moved across the share, both ways
+            assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 0.99, **kw)["verdict"] == "holds"
+            assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 1.01, **kw)["verdict"] == "qualified"
