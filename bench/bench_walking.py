@@ -1,7 +1,7 @@
 """Benchmark of the walking code: one step and one gait search against the usual way.
 
 Baseline, measured in the same run: SymPy derives M, C dtheta + g, dX_g/dt
-and the heel-strike matrices (derive/compass.py), ``sympy.lambdify`` turns
+and the heel-strike matrices (derive/models/compass/), ``sympy.lambdify`` turns
 them into numpy functions, ``scipy.integrate.solve_ivp`` (DOP853, same
 rtol/atol) integrates with a terminal event, the impact is eqs. (13)-(15)
 with numpy.linalg, and the fixed point is ``scipy.optimize.fsolve`` on the

@@ -1064,7 +1064,7 @@ def knee_lock_map(p, out):
       p: float64[13] = [mH, m1, m2, m3, l2, l3, a1, b2, b3, R, g, gamma, I1]  (kg, kg, kg, kg, m, m, m, m, m, m, m/s^2, rad, kg m^2)
       out: float64[3, 2], filled in place
 
-    Knee-strike: S_k^T M S_k w+ = S_k^T M dtheta^- (derive/kneed.py: knee_strike_blocks).
+    Knee-strike: S_k^T M S_k w+ = S_k^T M dtheta^- (derive/models/kneed.py: knee_strike_blocks).
     """
     out[0, 0] = 1.0
     out[0, 1] = 0.0

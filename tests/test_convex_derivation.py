@@ -1,4 +1,4 @@
-"""Convex-foot biped (derive/models/convex.py): the generated kernels against the compass
+"""Convex-foot biped (derive/models/convex/): the generated kernels against the compass
 model, against an independent numpy derivation (tests/convex_reference.py) and against physics."""
 
 import math

@@ -5,7 +5,7 @@ Reference values come from
   conventions of docs/paper-notes.md, velocities by complex-step differentiation),
   giving T, V, E, M, angular momenta;
 * eq. (8) of the paper, with the factor g restored (docs/paper-notes.md, note 5);
-* the compass model (derive/compass.py, generated/compass.py), a separate
+* the compass model (derive/models/compass/, generated/compass.py), a separate
   derivation, for the knee-locked reduction;
 * closed forms worked out by hand in the docstrings (default parameters);
 * the theory of plastic impacts: Delta E = -1/2 (dq+ - dq-)^T M (dq+ - dq-)

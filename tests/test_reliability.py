@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from semifoot_gen import _cache, _checks
+from semifoot_gen.cli import compute
 from semifoot_gen.cli import main as cli
 from semifoot_gen.reporting import outputs
 from semifoot_gen.errors import InputError, OutputError, ParameterError
@@ -355,7 +356,7 @@ def test_help_documents_exit_codes_and_debug(capsys):
 ])
 def test_bad_input_is_one_line_exit_2_before_any_work(tmp_path, capsys, monkeypatch, argv, needles):
     monkeypatch.setattr(cli, "sweep_data", lambda *a, **k: pytest.fail("work started"))
-    monkeypatch.setattr(cli, "gait_map_data", lambda *a, **k: pytest.fail("work started"))
+    monkeypatch.setattr(compute, "gait_map_data", lambda *a, **k: pytest.fail("work started"))
     try:
         rc, _, err = run(capsys, *argv, "-o", str(tmp_path / "x.npz"))
     except SystemExit as e:  # argparse

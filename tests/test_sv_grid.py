@@ -1,4 +1,4 @@
-"""sv_sweep's compiled grid (impact/sv_grid.py) against the per-point route and an independent numpy route."""
+"""sv_sweep's compiled grid (models/compass/sv_grid.py) against the per-point route and an independent numpy route."""
 
 import platform
 import re

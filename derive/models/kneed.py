@@ -7,7 +7,7 @@ the swing shank (length l3, mass m3 at b3 from the knee), hip mass m_H.  Each
 shank carries a semicircular foot of radius R centred on the shank at R from
 its lower end; the stance foot rolls on the slope without slip.
 
-Conventions as in derive/models/compass.py (docs/paper-notes.md): angles from the true
+Conventions as in derive/models/compass/ (docs/paper-notes.md): angles from the true
 vertical, positive when the upper end of a link is ahead (+X) of its lower
 end; theta = [th1 stance leg, th2 swing thigh, th3 swing shank]; the ground
 is inclined by gamma, downhill towards +X.  Everything is derived from
@@ -16,7 +16,7 @@ point-mass positions; nothing is copied from the paper's printed eq. (8).
 Thigh and shank are point masses (eq. 8).  The stance leg's I1 exists so that
 the stance leg can equal the locked swing leg: with m1 = m2 + m3, a1 its
 centre of mass and I1 = m2 m3 / (m2 + m3) (l2 - b2 + b3)^2, the model with
-th3 = th2 is the compass model of derive/models/compass.py with m = m1, l = l1,
+th3 = th2 is the compass model of derive/models/compass/ with m = m1, l = l1,
 a = a1, I = I1 (tests check it).
 """
 
@@ -169,23 +169,28 @@ def layout() -> dict:
 
 def kernels():
     """Every kernel of generated/kneed.py, in file order."""
-    from derive.codegen import Arg, Kernel
-
-    th = Arg("th", [th1, th2, th3], "rad: stance leg, swing thigh, swing shank")
-    dth = Arg("dth", [dth1, dth2, dth3], "rad/s")
-    ddth = Arg("ddth", list(DDTH), "rad/s^2")
-    p = Arg("p", PARAMS, PARAM_UNITS)
-
     L = lagrangian_terms()
+    return _stance_kernels(L) + _knee_strike_kernels(L)
+
+
+def _args():
+    from derive.codegen import Arg
+
+    return (Arg("th", [th1, th2, th3], "rad: stance leg, swing thigh, swing shank"), Arg("dth", [dth1, dth2, dth3], "rad/s"),
+            Arg("ddth", list(DDTH), "rad/s^2"), Arg("p", PARAMS, PARAM_UNITS),
+            Arg("dthp", list(DTHP), "rad/s: post-impact rates S_k w+ (knee locked)"))
+
+
+def _stance_kernels(L):
+    """Stance dynamics (eq. 7), CoM, landmarks, contact force, clearance."""
+    from derive.codegen import Kernel
+
+    th, dth, ddth, p, _ = _args()
     P = L["points"]
     pts = sp.Matrix([[P[k][0], P[k][1]] for k in POINT_KEYS])
-    A, _ = knee_strike_blocks(L["M"])
     rows = ", ".join(POINT_NAMES)
     eom = eom_jacobian(L)
     dXg = sp.Matrix([L["dXg"]])
-    dthp = Arg("dthp", list(DTHP), "rad/s: post-impact rates S_k w+ (knee locked)")
-    ks_r, ks_e = knee_strike_partials(L["M"])
-
     return [
         Kernel("mass_matrix", "Inertia matrix M(theta) of eq. (7) [kg m^2] (3 x 3).", [th, p], L["M"]),
         Kernel("bias", "C(theta, dtheta) dtheta + g(theta) of eq. (7) [N m].", [th, dth, p], L["C_dth"] + L["g"]),
@@ -238,12 +243,23 @@ def kernels():
             swing_clearance(),
             notes=["With th3 = th2 it is zero on theta1 + theta2 = 2 gamma (the compass guard)."],
         ),
+    ]
+
+
+def _knee_strike_kernels(L):
+    """The knee-strike: the lock map, the locked inertia, the residual's partials and the energy gradient."""
+    from derive.codegen import Kernel
+
+    th, dth, _, p, dthp = _args()
+    A, _ = knee_strike_blocks(L["M"])
+    ks_r, ks_e = knee_strike_partials(L["M"])
+    return [
         Kernel(
             "knee_lock_map",
             "S_k of the knee-strike: dtheta = S_k [dth1, dth2] once the knee is locked (3 x 2).",
             [p],
             KNEE_LOCK,
-            notes=["Knee-strike: S_k^T M S_k w+ = S_k^T M dtheta^- (derive/kneed.py: knee_strike_blocks)."],
+            notes=["Knee-strike: S_k^T M S_k w+ = S_k^T M dtheta^- (derive/models/kneed.py: knee_strike_blocks)."],
         ),
         Kernel(
             "locked_mass_matrix",

@@ -9,7 +9,7 @@ R = 0 the classic point-spoke wheel.
 
 One degree of freedom in stance: theta, the stance spoke's angle from the
 true vertical, positive when the hub is ahead (+X) of the spoke's lower end
-(the compass model's leg convention, derive/models/compass.py).  The stance
+(the compass model's leg convention, derive/models/compass/).  The stance
 arc rolls on the slope without slip: its centre moves R dtheta along it.
 The next spoke ahead has the angle theta - 2 alpha; its arc touches the
 slope when theta = gamma + alpha (``clearance`` factors as

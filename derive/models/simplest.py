@@ -1,6 +1,6 @@
 """The simplest walking model (Garcia, Chatterjee, Ruina & Coleman 1998) with feet of radius R.
 
-Derived, not typed: the walker is the compass biped of derive/models/compass.py
+Derived, not typed: the walker is the compass biped of derive/models/compass/
 with hip mass M, point masses m = beta M at the foot circle centres (a = R),
 no leg inertia (I = 0), and its equations are the LEADING ORDER in
 beta = m / M -> 0.  R = 0 is Garcia's point-foot walker; R > 0 (the feet roll
@@ -24,7 +24,7 @@ is in the units sqrt(l / g) when g = l = 1.
 Heel-strike (``leading_order_impact``).  The compass's extended-coordinate
 impact (each leg a free body, hips joined, the landing foot rolling; the
 post-impact rates w+ = (leg 1: old stance, new swing; leg 2: landing, new
-stance) solve A(beta) w+ = B(beta) dtheta^-, derive/models/compass.py:
+stance) solve A(beta) w+ = B(beta) dtheta^-, derive/models/compass/:
 impact_blocks) is linear in the masses, A = A0 + beta A1, B = B0 + beta B1.
 At order beta^0 only the hip mass counts: A0 and B0 have a zero first row
 (leg 1's rate moves no O(1) mass), and the second row is the conservation of
@@ -72,7 +72,7 @@ def _simp(e):
 
 
 def stance_points():
-    """Foot centres and hip of the compass stance (derive/models/compass.py: stance_points) with a = R."""
+    """Foot centres and hip of the compass stance (derive/models/compass/: stance_points) with a = R."""
     P = C.stance_points(th1, th2)
     return {k: P[k].subs(COMPASS_LIMIT) for k in ("c1", "hip", "c2")}
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -43,19 +44,92 @@ def tasks(models=None) -> list[str]:
     return names[:1] + [ENGINE] + names[1:]
 
 
-def warm(models=None, processes=None) -> dict:
+def warm(models=None, processes=None, with_engine=True) -> dict:
     """Compile the engine and the models into numba's cache, in ``processes`` workers (default: every core).
 
     models: registry names (default: all registered).  Returns
     {task: seconds of its worker}.  Raises the first task's error (e.g. an
     unknown model) before any worker starts.
     """
-    todo = tasks(models)
+    todo = [t for t in tasks(models) if with_engine or t != ENGINE]
     n = max(1, min(len(todo), processes or os.cpu_count() or 1))
     if n == 1:
         return dict(map(_timed, todo))
     with mp.get_context("spawn").Pool(n) as pool:
         return dict(pool.imap_unordered(_timed, todo))
+
+
+def engine_cached() -> bool:
+    """True when numba's cache holds the engine's Newton solver (a fresh install or `make derive` leaves it empty)."""
+    from semifoot_gen.hybrid import newton as NW
+
+    try:
+        return os.path.exists(NW.newton._cache._cache_file._index_path)
+    except AttributeError:  # another numba: assume warm rather than guess at its cache
+        return True
+
+
+_FIRST_USE_DONE = False
+_BACKGROUND = []
+
+
+def ensure_compiled(model) -> None:
+    """On a cold cache, compile the engine and ``model`` in parallel worker processes before the first use.
+
+    Called once per process by the analyses (analysis/engine.py: prepare).  With the engine already in
+    numba's cache it returns at once.  Otherwise it says once what is compiling and that `semifoot warm` does
+    it ahead, compiles the engine and this model side by side (one spawned worker each: the first gait then
+    only loads machine code), and starts the other registered models in one background process, so that
+    their first use finds them compiled too.  Concurrent first uses (the paper's workers) wait on one lock
+    instead of compiling the same code twice.
+    """
+    global _FIRST_USE_DONE
+    if _FIRST_USE_DONE:
+        return
+    _FIRST_USE_DONE = True
+    if engine_cached():
+        return
+    import sys
+
+    from semifoot_gen.models import registry
+
+    with _cache_lock():
+        if engine_cached():  # another process compiled it while this one waited
+            return
+        print(f"semifoot_gen: first use with an empty numba cache: compiling the engine and the {model.name} model "
+              "in parallel (about half a minute on 2 cores, once); `semifoot warm` compiles every model ahead",
+              file=sys.stderr, flush=True)
+        warm([model.name], processes=2, with_engine=True)
+    others = [m.name for m in registry.models() if m.name != model.name]
+    if others:
+        proc = mp.get_context("spawn").Process(target=warm, args=(others,), kwargs={"processes": 1, "with_engine": False},
+                                               daemon=True)
+        proc.start()
+        _BACKGROUND.append(proc)
+
+
+class _cache_lock:
+    """An exclusive file lock beside the engine's cache files (no lock where the folder is not writable)."""
+
+    def __enter__(self):
+        from semifoot_gen.hybrid import newton as NW
+
+        self.fh = None
+        try:
+            import fcntl
+
+            folder = Path(NW.newton._cache._cache_path)
+            folder.mkdir(parents=True, exist_ok=True)
+            self.fh = open(folder / "semifoot_warm.lock", "w")
+            fcntl.flock(self.fh, fcntl.LOCK_EX)
+        except (OSError, ImportError, AttributeError):
+            self.fh = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.fh is not None:
+            self.fh.close()  # closing releases the lock
+        return False
 
 
 def _timed(task: str) -> tuple[str, float]:

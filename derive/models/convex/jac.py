@@ -1,7 +1,7 @@
 """Exact-derivative kernels of the convex-foot model (derive/models/convex/), for its variational equations.
 
 Only partial derivatives of small residuals are emitted; the runtime
-(src/semifoot_gen/models/_convex_jac.py) combines them by the chain rule and
+(src/semifoot_gen/models/convex/jac.py) combines them by the chain rule and
 solves the linear systems, so M^-1 and the impact's inverse are never formed
 symbolically:
 

@@ -74,22 +74,37 @@ def _stance_kernels(L, pts, sfx, args, note):
     return out
 
 
-def build():
+def _args():
     th = Arg("th", [C.th1, C.th2], "rad: stance angle, swing angle, from the true vertical")
-    args = dict(
+    return dict(
         th=th,
         dth=Arg("dth", [C.dth1, C.dth2], "rad/s"),
         ddth=Arg("ddth", [C.ddth1, C.ddth2], "rad/s^2"),
         p=Arg("p", C.PARAMS, P_UNITS),
         c1=Arg("c1", C.c1, "rad: sole parameter of the stance leg's contact point s(c1)"),
     )
-    p, c1a = args["p"], args["c1"]
-    c2a = Arg("c2", C.c2, "rad: sole parameter of leg 2's (the landing leg's) contact point s(c2)")
+
+
+def _c2():
+    return Arg("c2", C.c2, "rad: sole parameter of leg 2's (the landing leg's) contact point s(c2)")
+
+
+def build():
+    """Every kernel of generated/convex.py, in file order."""
+    args = _args()
+    ks = _stance_kernels(C.lagrangian_terms(), C.points_matrix(), "", args, None)
+    ks += _sole_kernels(args)
+    ks += _stance_kernels(C.lagrangian_terms(pivot=C.c1), C.points_matrix(pivot=C.c1), "_pivot", args, PIVOT_NOTE)
+    ks += _impact_kernels(args)
+    return ks + convex_jac.build(args)
+
+
+def _sole_kernels(args):
+    """Clearances, the sole guards and points, the offset arc's heel-strike angles."""
+    th, p, c1a, c2a = args["th"], args["p"], args["c1"], _c2()
     psi = Arg("psi", _PSI, "rad: sole parameter (tangent angle)")
     al = Arg("alpha", C.alpha, "rad: half inter-leg angle at heel-strike")
-
-    ks = _stance_kernels(C.lagrangian_terms(), C.points_matrix(), "", args, None)
-    ks += [
+    return [
         Kernel(
             "swing_clearance",
             "Height [m] of the swing sole's lowest point s(theta2 - gamma) over the slope, stance sole rolling; "
@@ -156,15 +171,18 @@ def build():
             notes=["Exact for rho1 = rho2 = 0 (derive/models/convex/: swing_clearance); rho0 <= l."],
         ),
     ]
-    ks += _stance_kernels(C.lagrangian_terms(pivot=C.c1), C.points_matrix(pivot=C.c1), "_pivot", args, PIVOT_NOTE)
 
+
+def _impact_kernels(args):
+    """M-bar, J_I, H, H+ and the null-space blocks, both legs rolling or on their sole ends."""
+    th, p, c1a, c2a = args["th"], args["p"], args["c1"], _c2()
     Mbar = C.extended_mass_matrix()
     H, Hp = C._embedding(True), C._embedding(False)
     Hv, Hpv = C._embedding(True, pivot=C.c1), C._embedding(False, pivot=C.c2)
     blocks = [_th(B) for B in C.impact_blocks(C.level(Mbar), C.level(H), C.level(Hp))]
     blocks_v = [_th(B) for B in C.impact_blocks(C.level(Mbar), C.level(Hv), C.level(Hpv))]
     ref = "q = [x1, z1, theta1, x2, z2, theta2], (x_i, z_i) the body point (l - rho0) d + e f of leg i (world)."
-    ks += [
+    return [
         Kernel("ext_mass_matrix", "M-bar(q) (6 x 6) [kg, kg m, kg m^2]: each leg a free body with half the hip mass.", [th, p], Mbar, notes=[ref]),
         Kernel(
             "impact_jacobian",
@@ -211,4 +229,3 @@ def build():
             notes=["At c1 = theta1 - gamma, c2 = theta2 - gamma it equals impact_blocks_at."],
         ),
     ]
-    return ks + convex_jac.build(args)

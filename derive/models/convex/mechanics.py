@@ -1,6 +1,6 @@
 """Compass biped with general convex feet: offset arcs, variable curvature, finite soles.
 
-Masses and lengths as the compass model (derive/models/compass.py): hip point
+Masses and lengths as the compass model (derive/models/compass/): hip point
 mass m_H, leg point masses m on the leg axis at a from the leg's lower end, leg
 inertia I about that mass, leg length l.  The sole is that of
 derive/models/convex/sole.py: s(psi) = l d + e f + int_0^psi rho(u)(cos u f - sin u d) du

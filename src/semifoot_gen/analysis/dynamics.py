@@ -75,7 +75,7 @@ def acceleration(params, theta, dtheta, u_H=0.0):
 def contact_force(params, theta, dtheta, ddtheta):
     """Ground reaction on the stance foot [N]: [along the slope (downhill), normal to it].
 
-    Newton for the whole robot (derive/models/compass.py: contact_force).  The stance
+    Newton for the whole robot (derive/models/compass/: contact_force).  The stance
     foot stays on the ground only while the normal part is > 0, and rolls
     without slip only while |tangential| / normal stays below the friction
     coefficient.

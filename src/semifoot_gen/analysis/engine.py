@@ -18,6 +18,7 @@ from semifoot_gen.errors import InputError, InputTypeError, ParameterError
 from semifoot_gen.hybrid import loop as LP
 from semifoot_gen.hybrid import variational as V
 from semifoot_gen.models.registry import model_of
+from semifoot_gen.warm import ensure_compiled
 
 MAX_STEPS_PER_PHASE = 200_000  # integrator steps in one phase before the run stops with "step_limit"
 MAX_WALK_STEPS = 1_000_000
@@ -107,6 +108,7 @@ def prepare(params, controller, *, impact_params=None, t_max=10.0, rtol=1e-10, a
         raise InputError("invalid options: " + "; ".join(problems))
     c = np.concatenate([controller_vector(controller, params, float(min_alpha)), np.array(encoded, float)])
     opts = np.array([t_max, rtol, atol, h_max, max_steps], float)
+    ensure_compiled(model)  # a cold cache: the engine and this model compiled side by side, once
     return Engine(model, params, controller, ip, model.engine_vector(params, ip), c, opts, values)
 
 

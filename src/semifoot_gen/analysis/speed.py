@@ -12,7 +12,7 @@ R_ref = 0 (point feet) by default.
 The "stance" and "collision" walkers are hybrid models that split the two
 effects: the stance dynamics (M, C, g, X_g and the UVPDW torque) use one
 radius, the heel-strike map (eqs. 10-15) the other; the guard does not depend
-on R (models/compass.py).  Any model whose heel-strike takes impact_params
+on R (models/compass/model.py).  Any model whose heel-strike takes impact_params
 (every registered one) can be split this way.  The speed gains v - v0 of the split walkers, as shares of
 the full walker's gain, say how much of the gain each effect carries;
 1 - share_stance - share_collision is the interaction.

@@ -1,4 +1,4 @@
-"""The argparse parser of ``semifoot`` (subcommands and their options; see cli.py and cli_args.py)."""
+"""The argparse parser of ``semifoot`` (subcommands and their options; see cli/main.py and cli/args.py)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The paper's printed closed forms, transcribed as printed (for comparison only).
 
 Nothing in the runtime computes with these: the derived forms live in
-generated/compass.py (n_r_eq_l, n_alpha0) and come from derive/models/compass.py.
+generated/compass.py (n_r_eq_l, n_alpha0) and come from derive/models/compass/.
 Tests and the claims report hold the two against each other and against the
 numeric N of eq. (20).  Table I notation: b = l - a; the formulas assume
 point-mass legs (I = 0).

@@ -8,7 +8,7 @@ Two derivations of the same impact are kept side by side:
 
 * the paper's route, eqs. (10)-(15): impulse lambda_I = X_I^-1 J_I dq^-,
   X_I = J_I Mbar^-1 J_I^T, used by :func:`heel_strike`;
-* the null-space route (derive/models/compass.py: impact_blocks): the post-impact
+* the null-space route (derive/models/compass/: impact_blocks): the post-impact
   velocity is the Mbar-orthogonal projection of dq^- onto range(H+), used by
   :func:`impact_matrix`, :func:`impact_singular_values` and :func:`sv_sweep`;
   the blocks are evaluated from their coefficients in cos(alpha)
@@ -122,7 +122,7 @@ def heel_strike_jac(th, dth, p):
     compiled).  dtheta+ is in the swapped order of eq. (15), as
     heel_strike_core returns it.  A w+ = B dtheta^- (generated
     heel_strike_blocks) gives w+; its derivatives come from the generated
-    residual partials (derive/models/compass.py: heel_strike_partials).
+    residual partials (derive/models/compass/: heel_strike_partials).
     """
     blk, ai, w = _heel_strike_solution(th, dth, p)
     J = np.empty((2, 4))

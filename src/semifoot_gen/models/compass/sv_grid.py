@@ -32,7 +32,7 @@ from semifoot_gen.models.compass.kernels import K
 TILE = 2048  # alpha points per parallel work item
 N_ENTRIES = 12  # rows of impact_block_coeffs: entry [k, i, j] of [Mpre, A, B] is row 4 k + 2 i + j
 if K.N_BLOCK_COEFFS != 3:
-    raise ImportError("impact/sv_grid.py evaluates blocks quadratic in cos(alpha); generated/compass.py has "
+    raise ImportError("models/compass/sv_grid.py evaluates blocks quadratic in cos(alpha); generated/compass.py has "
                       f"N_BLOCK_COEFFS = {K.N_BLOCK_COEFFS}: adapt poly() and sv_tile()")
 
 

@@ -2,10 +2,10 @@
 
 A sole parameter c (the contact s(c) on the sole) is free (theta - gamma, code
 FREE) or clamped at an end (HEEL_END: psi_heel, TOE_END: psi_toe), as
-impact/convex.py: clamp picks it; chain_contact and chain_contact_p carry a
+impact.py: clamp picks it; chain_contact and chain_contact_p carry a
 derivative in c into the theta and the parameter columns.  reduced_grad and
 reduced_grad_p are the gradient of the heel-strike guard (the reduced
-clearance of impact/convex.py) in theta and in p: the state-only
+clearance of impact.py) in theta and in p: the state-only
 derivatives use only the first (no parameter kernel is compiled for them).
 """
 

@@ -1,6 +1,6 @@
 """Heel-strike of the convex-foot biped: the paper's route at the actual configuration, N and its sweeps.
 
-The impact is eqs. (10)-(15) with the convex kernels (derive/models/convex.py):
+The impact is eqs. (10)-(15) with the convex kernels (derive/models/convex/):
 lambda_I = X_I^-1 J_I dq^-, X_I = J_I Mbar^-1 J_I^T, dq^- = H dtheta^-.  The
 stance leg turns about its contact s(c1), c1 = clamp(theta1 - gamma,
 psi_heel, psi_toe) (rolling on the sole, or pivoting on an end), and the

@@ -1,6 +1,6 @@
 """Exact derivatives of the convex-foot model (model.py): flow_jac, jump_jac, section_jac of hybrid/layout.py.
 
-Everything is the chain rule over generated kernels (derive/convex_jac.py), so
+Everything is the chain rule over generated kernels (derive/models/convex/jac.py), so
 the derivatives are those of the functions the model runs, to rounding:
 
 * flow: M d ddtheta = [1, -1] du_H - dr, r = M ddtheta + b at the actual
@@ -10,7 +10,7 @@ the derivatives are those of the functions the model runs, to rounding:
   theta1, gamma, psi_heel, psi_toe), the heel-strike's reduced clearance
   (kernel clearance_grad, the contacts' clamps chained), or 0 for the
   "guard_armed" jump (its time does not move with the state);
-* heel-strike reset: impact/convex.py: impact_core_jac with the impact half of
+* heel-strike reset: impact.py: impact_core_jac with the impact half of
   p, the legs swapped; switch and armed events: the identity;
 * section: theta2+ of to_full solves the reduced clearance = 0 (solve_theta2),
   differentiated by the implicit-function theorem.

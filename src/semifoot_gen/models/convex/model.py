@@ -27,13 +27,13 @@ records a zero-jump "guard_armed" event (code 6); the next phase starts
 below zero, so only the later downward crossing is the heel-strike (the
 compass model's semantics).
 
-Reset of the heel-strike: impact/convex.py (eqs. 10-15 at the actual
+Reset of the heel-strike: impact.py (eqs. 10-15 at the actual
 configuration; the second half of the engine vector holds the impact
 parameters); the legs swap; the aux record is [Delta E, lambda_I (4),
 contact code (0 sole, 1 heel end, 2 toe end)]; switch events record their
 code 3 (toe_pivot), 4 (heel_pivot), 5 (sole_roll).  Section: just after the
 heel-strike, on the guard: x = (theta1+, dtheta1+, dtheta2+), theta2+ from
-impact/convex.py: solve_theta2.
+impact.py: solve_theta2.
 
 The stance dynamics and the guard components are in flow.py,
 shared with the exact derivatives (flow_jac, jump_jac, section_jac of

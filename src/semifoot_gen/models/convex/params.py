@@ -13,7 +13,7 @@ HALF_PI = math.pi / 2
 
 @dataclasses.dataclass(frozen=True)
 class ConvexFootParams(Params):
-    """Compass biped whose feet are the convex soles (derive/models/convex.py).
+    """Compass biped whose feet are the convex soles (derive/models/convex/).
 
     Field     default  unit      valid range               meaning
     m_H       10.0     kg        > 0                       hip point mass (Table I)

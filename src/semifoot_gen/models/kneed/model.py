@@ -19,7 +19,7 @@ Two modes per step, from the state just after a heel-strike (knee straight, free
    downwards while th1 - th2 > 2 min_alpha.  Check: the straight leg scuffing
    at mid-stance before the guard is armed: "foot_scuffs".
 
-Resets: the knee-strike (impact/knee_strike.py; a negative clearance at that
+Resets: the knee-strike (knee_strike.py; a negative clearance at that
 instant: "foot_scuffs") and the two-link heel-strike of Sec. III with the leg
 inertia I1 (the impact parameters: second part of the engine vector); the
 legs swap and the new swing knee is free but straight, th3+ = th2+.

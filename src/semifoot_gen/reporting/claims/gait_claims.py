@@ -195,30 +195,71 @@ def check_speed_rises_with_R(params=None, phi=0.015, R_values=None, holds_share=
     )
 
 
-def smallest_stable_R(params, phi, R_values, refine_step=0.005):
-    """Coarse continuation over R_values, then downward in refine_step from the smallest stable R."""
-    gaits = gait_family(params, phi, R_values)
-    stable = [_stable(g) for g in gaits]
-    coarse = next((i for i, s in enumerate(stable) if s), None)
-    out = {"phi": float(phi), "coarse": [{"R": float(r), "gait": g is not None, "stable": s,
-                                          "max_abs_multiplier": None if g is None else float(np.max(np.abs(g.multipliers)))}
-                                         for r, g, s in zip(R_values, gaits, stable)]}
-    if coarse is None:
-        out["smallest_R_stable"] = None
-        return out
-    r, g = float(R_values[coarse]), gaits[coarse]
-    lo = float(R_values[coarse - 1]) if coarse > 0 else 0.0
-    while r - refine_step >= lo - 1e-12:
-        g2 = find_gait_robust(params.replace(R=round(max(r - refine_step, 0.0), 9)), phi, [g])
-        if not _stable(g2):
+def smallest_stable_R(params, phi, R_values, tol=1e-5):
+    """The stable UVPDW branch at virtual slope phi, followed down in R by pseudo-arclength (analysis/arclength.py).
+
+    The branch starts at the largest R of R_values with a stable gait and is followed towards R = 0 until it
+    ends (its smooth family stops: the singular set of eq. 4, a fall) or loses stability (a multiplier leaves
+    the unit circle; the crossing is then bisected to ``tol`` [m]).  Reaching R = 0 stable, the point-foot gait
+    itself is solved from the branch's last gait.  ``smallest_R_stable`` is the smallest R of the stable part,
+    ``resolution`` [m] its uncertainty, ``ended`` why the branch stopped.
+    """
+    from semifoot_gen.analysis.arclength import arclength
+
+    ctrl = UVPDW(phi=phi)
+    out = {"phi": float(phi), "method": "pseudo-arclength continuation in R, down from a stable gait"}
+    start = None
+    for r in sorted((float(x) for x in R_values), reverse=True):
+        g = find_gait_robust(params.replace(R=r), phi)
+        if _stable(g):
+            start = (r, g)
             break
-        r, g = round(max(r - refine_step, 0.0), 9), g2
+    if start is None:
+        out["smallest_R_stable"] = None
+        out["start"] = "no stable gait at any R of the grid"
+        return out
+    r0, g0 = start
+    out["start_R"] = r0
+    r, g, res, ended = r0, g0, 0.0, "start at R = 0"
+    if r0 > 0.0:
+        b = arclength(params.replace(R=r0), ctrl, "R", guess=g0, direction=-1.0, ds=0.02, ds_max=0.05, n_points=400,
+                      bounds=(0.0, r0))
+        Rs = np.asarray(b.values, float)
+        stable = [_stable(x) for x in b.gaits]
+        k = next((i for i, s_ in enumerate(stable) if not s_), None)
+        out["branch"] = {"points": int(Rs.size), "ended": b.ended, "folds": list(b.folds), "R_min": float(Rs.min()),
+                         "max_abs_multiplier": [float(np.max(np.abs(x.multipliers))) for x in b.gaits]}
+        if k is None:  # stable to where the branch stops
+            r, g = float(Rs[-1]), b.gaits[-1]
+            res = float(abs(Rs[-1] - Rs[-2])) if Rs.size > 1 else 0.0
+            ended = {"bounds": "reached R = 0", "ds_min": "the branch ends (its smooth gait family stops)",
+                     "n_points": "point budget"}.get(b.ended, b.ended)
+        else:
+            r, g, res = _bisect_stability(params, phi, float(Rs[k - 1]), b.gaits[k - 1], float(Rs[k]), tol)
+            ended = "loses stability (a multiplier leaves the unit circle)"
+        if r < tol:
+            g_0 = find_gait_robust(params.replace(R=0.0), phi, [g])
+            if _stable(g_0):
+                r, g, res = 0.0, g_0, 0.0
     out["smallest_R_stable"] = r
-    out["resolution"] = refine_step
+    out["resolution"] = res
+    out["ended"] = ended
     out["gait_at_smallest_R"] = {"state": np.asarray(g.state, float), "alpha": float(g.alpha), "speed": float(g.speed),
                                  "period": float(g.period), "multipliers": np.asarray(g.multipliers), "residual": float(g.residual)}
     out["_gait"] = g
     return out
+
+
+def _bisect_stability(params, phi, r_stable, g_stable, r_unstable, tol):
+    """(R, gait, resolution) of the last stable gait after bisecting [r_unstable, r_stable] on stability to tol."""
+    while abs(r_stable - r_unstable) > tol:
+        mid = 0.5 * (r_stable + r_unstable)
+        g = find_gait_robust(params.replace(R=mid), phi, [g_stable])
+        if _stable(g):
+            r_stable, g_stable = mid, g
+        else:
+            r_unstable = mid
+    return r_stable, g_stable, abs(r_stable - r_unstable)
 
 
 def _perturbed_run(params, phi, gait, steps=60, delta=(0.002, -0.002, 0.01, -0.01)):
@@ -246,8 +287,7 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
                                 "stable": _stable(g0), "reason": g0.reason}
         rows.append(row)
     for r in rows:
-        r["stable_at_R0"] = bool(r.get("R0_search", {}).get("stable") or (R_values[0] == 0.0 and r["coarse"][0]["stable"])
-                                 or r["smallest_R_stable"] == 0.0)
+        r["stable_at_R0"] = bool(r.get("R0_search", {}).get("stable") or r["smallest_R_stable"] == 0.0)
         if r["stable_at_R0"] and r.get("gait_at_smallest_R") and r["smallest_R_stable"] == 0.0:
             g = r.pop("_gait")
             r["R0_perturbed_run"] = _perturbed_run(params.replace(R=0.0), r["phi"], g)
@@ -259,13 +299,14 @@ def check_uvpdw_needs_R(params=None, phis=(0.005, 0.01, 0.015, 0.02, 0.03), R_va
     some = [r["smallest_R_stable"] for r in rows if r["smallest_R_stable"] is not None]
     verdict = "fails" if any(at0) or not some else "holds"
     cex = next((r for r in rows if r["stable_at_R0"]), None)
-    summ = ", ".join(f"phi = {r['phi']}: {'none' if r['smallest_R_stable'] is None else format(r['smallest_R_stable'], '.3f') + ' m'}"
+    summ = ", ".join(f"phi = {r['phi']}: {'none' if r['smallest_R_stable'] is None else format(r['smallest_R_stable'], '.4f') + ' m'}"
                      for r in rows)
     return claim(
         sid, statement, verdict,
-        "for each virtual slope phi: period-1 UVPDW gaits over the R grid (continuation in R, then downward in 5 mm steps "
-        "from the smallest stable R); stable = every Floquet multiplier inside the unit circle; at R = 0 also a search from "
-        "the default guesses (a search that finds nothing is evidence, not proof, that no gait exists)",
+        "for each virtual slope phi: the stable period-1 UVPDW gait at the largest R of the grid that has one, followed "
+        "down in R by pseudo-arclength continuation to where its branch ends or loses stability (bisected to 1e-5 m); "
+        "stable = every Floquet multiplier inside the unit circle; at R = 0 also a search from the default guesses (a "
+        "search that finds nothing is evidence, not proof, that no gait exists)",
         {"rows": rows, "stable_gait_at_R0": any(at0),
          "summary": f"smallest R with a stable gait: {summ}"
          + ("" if cex is None else

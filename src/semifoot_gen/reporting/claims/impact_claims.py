@@ -358,7 +358,7 @@ def check_closed_forms(family=None, alpha=None, printed_module=printed) -> dict:
         "N_{R=l} = N_1/N_2, N_1 = 2 m b^2 l^2 (m_H + m - m cos 2alpha), N_2 = 2 m_H l^2 + 3 m l^2 + 2 m b^2 - 4 m b l cos alpha - m l^2 cos 2alpha "
         "(eqs. 34-36); N_{alpha=0} = m_H m b^2 l^2 / (m_H l^2 + m a^2) (eq. 40)",
         "holds" if ok else "fails",
-        "the printed formulas (semifoot_gen.reporting.printed, transcribed as printed) and the derived closed forms (derive/models/compass.py, "
+        "the printed formulas (semifoot_gen.reporting.printed, transcribed as printed) and the derived closed forms (derive/models/compass/, "
         "generated kernels n_r_eq_l, n_alpha0) against N11 of the numeric N (eq. 20) at R = l and at alpha = 0 for six R's",
         ev,
         {"params": [params_record(p) for p in family], "grid": {"alpha": _grid(alpha, alpha)["alpha"]}},
