@@ -179,6 +179,28 @@ class Solver:
         outcome, wst, x, res, its, _, _ = self._newton(x0)
         return outcome == NW.CONVERGED, x
 
+    def newton_outcome(self, x0):
+        """(outcome, engine status of the last failed step, x, residual, DP): Newton alone (hybrid/newton.py codes)."""
+        self.tick()
+        outcome, wst, x, res, its, DP, _ = self._newton(x0)
+        return outcome, wst, x, res, DP
+
+    def with_halvings(self, halvings) -> "Solver":
+        """The same solver with another step-halving rule (the search's fail-fast pass)."""
+        return Solver(self.eng, self.tol, self.max_iter, self.fd, self.scheme, int(halvings), self.deadline, self.stop)
+
+    def walk_from(self, x0, steps):
+        """(section point where the walk ended, engine status, steps walked): up to ``steps`` steps from x0.
+
+        The point is x0 when not one step was walked.
+        """
+        self.tick()
+        status, k, T, Y, MS, EV = self.eng.walk(self.full(x0), steps)
+        if k < 1:
+            return x0, int(status), 0
+        n = self.model.n_state
+        return self.section(EV[EV.shape[0] - 1, L.EV_Y + n : L.EV_Y + 2 * n]), int(status), int(k)
+
     def _newton(self, x0):
         e, m = self.eng, self.model
         return NW.newton(*self._args(), np.ascontiguousarray(x0, float), e.p, e.c, e.opts, m.n_state, m.n_aux,
