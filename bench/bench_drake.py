@@ -4,7 +4,7 @@ The same walker: Table I compass with point feet (R = 0) on the slope
 0.0525 rad, which are Drake's default CompassGaitParams (checked below).
 Both describe the state the same way: Drake's (stance, swing, stancedot,
 swingdot) are angles from the vertical, positive leaning downhill, stance
-leg first, heel-strike on stance + swing = 2 slope (examples/compass_gait/
+leg first, heel-strike on stance + swing = 2 slope (Drake: drake/examples/compass_gait/
 compass_gait.cc), which is this toolchain's (theta1, theta2, dtheta1,
 dtheta2) (docs/paper-notes.md, models/compass/model.py).  So the state
 passes over unchanged; the right-hand sides are compared below too.

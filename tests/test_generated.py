@@ -165,7 +165,7 @@ def test_wheel_ships_the_kernels(tmp_path):
         assert f in names
     src = ROOT / "src"
     missing = [str(p.relative_to(src)) for p in sorted(src.glob("semifoot_gen/**/*.py")) if str(p.relative_to(src)) not in names]
-    assert not missing, f"modules missing from the wheel (add their packages to pyproject.toml): {missing}"
+    assert not missing, f"modules missing from the wheel (setup.py lists every package under src/): {missing}"
     assert not any(n.startswith("derive/") for n in names)
 
 

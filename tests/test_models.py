@@ -66,14 +66,18 @@ def test_energy_balance_of_the_steady_gait(case):
 def test_multipliers_agree_between_routes(case):
     """The exact multipliers (the variational equations' monodromy: g.multipliers and floquet_multipliers' default)
     against an independent route, central differences of the model's own step map (whole steps, no derivative
-    kernel), at two relative steps.  The differences' error is O(fd_step^2) down to the integrator's
-    rtol / fd_step (measured on every registered model: <= 2.6e-9 at 1e-5, <= 7.4e-10 at 1e-6)."""
+    kernel).  Their error is c h^2 + O(h^4) down to the integrator's noise, with c a property of each model's step
+    map (measured: <= 3e-9 at h = 1e-5 for compass, kneed, convex; 1.3e-6 for the simplest walker, whose error
+    falls exactly 100x per decade of h).  Richardson's extrapolation (4 D(h/2) - D(h)) / 3 removes the h^2 term,
+    so it must meet the exact multipliers to 1e-8 for every model; a wrong saltation term is off by 1e-2."""
     model, params, ctrl, g = case
     exact = np.sort_complex(g.multipliers)
     np.testing.assert_allclose(np.sort_complex(sg.floquet_multipliers(params, ctrl, g.state)), exact, rtol=0, atol=1e-14)
-    for h in (1e-5, 1e-6):
-        fd = np.sort_complex(sg.floquet_multipliers(params, ctrl, g.state, jacobian="central", fd_step=h))
-        np.testing.assert_allclose(fd, exact, rtol=0, atol=1e-8, err_msg=f"{model.name}, fd_step={h}")
+    h = 1e-5
+    fd, fd2 = (np.sort_complex(sg.floquet_multipliers(params, ctrl, g.state, jacobian="central", fd_step=s))
+               for s in (h, h / 2))
+    np.testing.assert_allclose((4.0 * fd2 - fd) / 3.0, exact, rtol=0, atol=1e-8, err_msg=f"{model.name}: Richardson")
+    np.testing.assert_allclose(fd2, exact, rtol=0, atol=1e-5, err_msg=f"{model.name}, fd_step={h / 2}")
     # a central Newton Jacobian finds the same gait
     g2 = sg.find_gait(params, ctrl, g.state, jacobian="central", halvings=30)
     np.testing.assert_allclose(g2.state, g.state, atol=1e-9)
@@ -288,8 +292,9 @@ def test_cli_atlas_takes_the_model(model, scheduler, tmp_path, capsys):
     R = model.foot_size(params)
     axis, v = slope_axis(params, ctrl)
     store = tmp_path / "a.zarr"
+    R2 = R * 0.97 if R > 0 else 0.01  # a second foot size next to the anchor's (point feet: a small radius)
     argv = ["atlas", "--model", model.name, *_set_flags(params), "--controller", ctrl.name, "--axis",
-            f"{model.foot_field}={R!r},{R * 0.97!r}", "--axis", f"{axis}={v!r}", "--store", str(store),
+            f"{model.foot_field}={R!r},{R2!r}", "--axis", f"{axis}={v!r}", "--store", str(store),
             "--scheduler", scheduler, "-q"]
     assert main(argv) == 0, capsys.readouterr().err
     ds = sg.open_atlas(store)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 import dataclasses
 import io
 import math
@@ -202,3 +203,24 @@ def test_a_broken_plugin_is_named_in_a_warning(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "broken_walker" in r.stderr and "no_such_module" in r.stderr
     assert "compass" in r.stdout
+
+
+ROOT = SRC.parent.parent
+# a repository path cited in a comment or docstring (not a placeholder such as generated/NAME.py or a glob)
+CITED = re.compile(r"(?<![\w/.])((?:derive|src/semifoot_gen|tests|generated|docs|bench|examples)/[\w/.\-]*\w)(?![\w*])")
+
+
+def test_every_path_a_comment_cites_exists():
+    """Comments and docstrings cite files of this repository only (none that moved, none outside it)."""
+    if not (ROOT / "derive" / "__main__.py").is_file():
+        pytest.skip("an installed package: derive/, tests/ and bench/ are not beside it")  # the wheel has no sources
+    bad = []
+    for folder in ("src", "derive", "tests", "bench"):
+        for f in sorted((ROOT / folder).rglob("*.py")):
+            for n, line in enumerate(f.read_text().splitlines(), 1):
+                for m in CITED.finditer(line):
+                    ref = m.group(1).rstrip(".")
+                    if "NAME" in ref or (ROOT / ref).exists() or (SRC / ref).exists():
+                        continue
+                    bad.append(f"{f.relative_to(ROOT)}:{n}: {ref}")
+    assert not bad, "cited paths that do not exist:\n" + "\n".join(bad)

@@ -26,7 +26,7 @@ from semifoot_gen.models.kneed.params import KneedParams
 from semifoot_gen.models.compass.params import CompassParams
 
 PY = sys.executable
-SRC = Path(outputs.__file__).resolve().parent
+SRC = Path(__import__("semifoot_gen").__file__).resolve().parent
 GEN = Path(__import__("semifoot_gen._kernels", fromlist=["GENERATED_DIR"]).GENERATED_DIR)
 
 
@@ -355,7 +355,7 @@ def test_help_documents_exit_codes_and_debug(capsys):
     (["sweep", "--bogus"], ["--bogus"]),
 ])
 def test_bad_input_is_one_line_exit_2_before_any_work(tmp_path, capsys, monkeypatch, argv, needles):
-    monkeypatch.setattr(cli, "sweep_data", lambda *a, **k: pytest.fail("work started"))
+    monkeypatch.setattr(compute, "sweep_data", lambda *a, **k: pytest.fail("work started"))
     monkeypatch.setattr(compute, "gait_map_data", lambda *a, **k: pytest.fail("work started"))
     try:
         rc, _, err = run(capsys, *argv, "-o", str(tmp_path / "x.npz"))
@@ -381,7 +381,7 @@ def test_a_bug_is_one_line_exit_3_traceback_only_with_debug(tmp_path, capsys, mo
     def broken(*a, **k):
         raise ZeroDivisionError("float division by zero")
 
-    monkeypatch.setattr(cli, "sweep_data", broken)
+    monkeypatch.setattr(compute, "sweep_data", broken)
     argv = ["sweep", "-q", "--R", "0:1:2", "--alpha", "0:0.6:2", "-o", str(tmp_path / "b.npz")]
     rc, _, err = run(capsys, *argv)
     assert rc == 3 and err.count("\n") == 1 and "bug" in err and "--debug" in err and "Traceback" not in err

@@ -99,13 +99,25 @@ def ensure_compiled(model) -> None:
         print(f"semifoot_gen: first use with an empty numba cache: compiling the engine and the {model.name} model "
               "in parallel (about half a minute on 2 cores, once); `semifoot warm` compiles every model ahead",
               file=sys.stderr, flush=True)
-        warm([model.name], processes=2, with_engine=True)
+        procs = [_compile_process([t]) for t in (ENGINE, model.name)]
+        for proc in procs:
+            proc.wait()
     others = [m.name for m in registry.models() if m.name != model.name]
     if others:
-        proc = mp.get_context("spawn").Process(target=warm, args=(others,), kwargs={"processes": 1, "with_engine": False},
-                                               daemon=True)
-        proc.start()
-        _BACKGROUND.append(proc)
+        _BACKGROUND.append(_compile_process(others))  # finishes on its own, also after this process exits
+
+
+def _compile_process(names):
+    """A `python -c` process compiling the tasks ``names`` into numba's cache, quietly.
+
+    Not multiprocessing: a spawned worker re-imports the caller's main script, and a script without a
+    ``__main__`` guard (a user's first try) would run again in it.
+    """
+    import subprocess
+    import sys
+
+    code = f"from semifoot_gen.warm import _timed\nfor t in {list(names)!r}:\n    _timed(t)\n"
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 class _cache_lock:

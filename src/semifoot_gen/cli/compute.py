@@ -97,13 +97,20 @@ def _gait_inputs(args):
     return params, ctrl
 
 
-def _controller_name(args) -> str:
-    """--controller, or the model's default: UVPDW where it has a hip to drive, else passive."""
+def default_controller(model_name: str) -> str:
+    """The model's default controller: UVPDW where it has a hip to drive, else passive (an unknown model: UVPDW,
+    so that --model's own error names the problem)."""
     from semifoot_gen.models.registry import model_named
 
-    if args.controller is not None:
-        return args.controller
-    return "uvpdw" if "uvpdw" in model_named(args.model).controllers else "passive"
+    try:
+        return "uvpdw" if "uvpdw" in model_named(model_name).controllers else "passive"
+    except ValueError:
+        return "uvpdw"
+
+
+def _controller_name(args) -> str:
+    """--controller, or the model's default."""
+    return args.controller if args.controller is not None else default_controller(args.model)
 
 
 def gait_record(gait) -> dict:

@@ -134,6 +134,8 @@ def main(argv=None) -> int:
         debug, prefix = args.debug, f"{PROG} {args.command}"
         from semifoot_gen.reporting import outputs
 
+        if getattr(args, "controller", "") is None:  # the model's own default, recorded as run
+            args.controller = compute.default_controller(args.model)
         with outputs.recording([PROG, *argv], _options(args)):
             return int(args.func(args) or 0)
     except SystemExit:

@@ -176,6 +176,11 @@ def provenance(params=None, *, kind: str, grid=None, options=None, argv=None, **
     return rec
 
 
+def current_recording():
+    """(command, options) of the enclosing :func:`recording`, or None (worker processes re-enter it)."""
+    return _RUN.get()
+
+
 @contextlib.contextmanager
 def recording(command, options=None):
     """Within the block, files written here record ``command`` (a list) and ``options`` unless given their own.

@@ -52,10 +52,23 @@ def run_tasks(tasks, workers=None, progress=True, desc="tasks") -> dict:
     return results
 
 
+def _call(fn, kw, run):
+    """fn(**kw) in a worker, recording the parent's command line and options in the files it writes."""
+    from semifoot_gen.reporting import outputs
+
+    if run is None:
+        return fn(**kw)
+    with outputs.recording(*run):
+        return fn(**kw)
+
+
 def _run_pool(tasks, workers, bar, results, errors) -> None:
+    from semifoot_gen.reporting import outputs
+
+    run = outputs.current_recording()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
     try:
-        futs = {pool.submit(fn, **kw): key for key, fn, kw in tasks}
+        futs = {pool.submit(_call, fn, kw, run): key for key, fn, kw in tasks}
         pending = set(futs)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
