@@ -102,7 +102,8 @@ def ensure_compiled(model) -> None:
         procs = [_compile_process([t]) for t in (ENGINE, model.name)]
         for proc in procs:
             proc.wait()
-    others = [m.name for m in registry.models() if m.name != model.name]
+    # the smallest first: the most models ready soonest for the next first use
+    others = [m.name for m in sorted(registry.models(), key=_weight) if m.name != model.name]
     if others:
         _BACKGROUND.append(_compile_process(others))  # finishes on its own, also after this process exits
 
