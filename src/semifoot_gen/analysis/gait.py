@@ -21,6 +21,7 @@ import numpy as np
 from semifoot_gen import _checks
 from semifoot_gen.analysis import search as S
 from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, prepare
+from semifoot_gen.analysis.gait_result import Gait, failed_gait  # noqa: F401  (public here)
 from semifoot_gen.analysis.metrics import step_metrics
 from semifoot_gen.analysis.options import SCHEMES, newton_problems, timeout_problems
 from semifoot_gen.analysis.sensitivity import gait_sensitivities_of
@@ -29,75 +30,6 @@ from semifoot_gen.errors import CapabilityError, InputError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import newton as NW
 
-
-
-@dataclasses.dataclass(frozen=True)
-class Gait:
-    """A period-1 gait (or a failed search: ``converged`` False and ``reason``).
-
-    state          post-impact full state of the model (rad, rad/s), e.g. [theta1, theta2, dtheta1, dtheta2]
-    period         step period [s]
-    step_length    advance of the contact point along the ground per step [m]
-    speed          step_length / period [m/s]
-    alpha          half inter-leg angle at heel-strike, eq. (19) [rad]
-    energy_loss    |Delta E| of every impact of the step (heel-strike, and knee-strike for the kneed walker) [J]
-    multipliers    eigenvalues of the step map's Jacobian on the section (complex, by decreasing modulus)
-    residual       max |P(x) - x| at the returned state
-    converged      Newton reached the tolerance
-    status         "converged" or why not ("step_failed: fell", "max_iterations", ...)
-    com_advance    CoM advance per step: X for UVPDW, along the slope for passive [m]
-    energy_input   energy fed in per step: M g tan(phi) dX_g (UVPDW) or M g (vertical CoM drop) (passive) [J]
-    balance_residual  energy_input - energy_loss [J] (0 on a steady gait)
-    jacobian       DP(x*) on the section
-    iterations     Newton iterations of the last solve
-    reason         why the search failed ("" when converged)
-    pre_impact     the full state just before heel-strike
-    loss_fraction  heel-strike loss over the pre-impact kinetic energy (of the impact model)
-    heel_strike_loss  |Delta E_hs| per step [J]
-    knee_strike_loss  |Delta E| of the knee-strike per step [J]; NaN for models without a knee (by design)
-    model          the registered model's name
-    found_by       how the search found it ("guess", "newton from guess 2", "continuation from ...")
-    sensitivities  d(state, period, step length, speed, losses, max |multiplier|)/d(parameter)
-                   (analysis/sensitivity.py) when find_gait was asked for them, else None
-    """
-
-    state: np.ndarray
-    period: float
-    step_length: float
-    speed: float
-    alpha: float
-    energy_loss: float
-    multipliers: np.ndarray
-    residual: float
-    converged: bool
-    status: str
-    com_advance: float = math.nan
-    energy_input: float = math.nan
-    balance_residual: float = math.nan
-    jacobian: np.ndarray = None
-    iterations: int = 0
-    reason: str = ""
-    pre_impact: np.ndarray = None
-    loss_fraction: float = math.nan
-    heel_strike_loss: float = math.nan
-    knee_strike_loss: float = math.nan
-    model: str = ""
-    found_by: str = ""
-    sensitivities: object = None  # analysis/sensitivity.py: Sensitivities, when find_gait(sensitivities=...) asked
-
-    @property
-    def stable(self) -> bool:
-        return bool(self.converged and np.max(np.abs(self.multipliers)) < 1.0)
-
-    @property
-    def max_multiplier(self) -> float:
-        return float(np.max(np.abs(self.multipliers))) if self.converged else math.nan
-
-
-def failed_gait(model, state, status, reason, residual=math.inf, iterations=0) -> Gait:
-    nan = math.nan
-    return Gait(np.asarray(state, float), nan, nan, nan, nan, nan, np.full(model.n_section, np.nan + 0j),
-                float(residual), False, status, reason=reason, iterations=int(iterations), model=model.name)
 
 
 class PointTimeout(Exception):
