@@ -23,7 +23,7 @@ from pathlib import Path
 from bench_common import machine, table
 
 BASELINE = "4919f39"  # the last commit with the two hand-copied walkers
-PREVIOUS = "83c95c2"  # before the first use compiled the engine and the model side by side (issue 19)
+PREVIOUS = "83c95c2"  # before the first use compiled the engine and the model side by side
 ROOT = Path(__file__).resolve().parent.parent
 
 # exactly the user's first calls: no guess, the default search

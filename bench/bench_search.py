@@ -1,4 +1,4 @@
-"""Benchmark of a default search that finds nothing (issue 19): warm find_gait at points without a gait.
+"""Benchmark of a default search that finds nothing: warm find_gait at points without a gait.
 
 The three points of the issue (UVPDW, Table I), plus passive walking on level
 ground; each timed with today's search and, in the same run, with the search
@@ -15,7 +15,7 @@ import time
 from bench_common import best_of, machine, table
 
 REPEAT = 3
-TARGET = 0.5  # s, warm, a point with no gait (issue 19)
+TARGET = 0.5  # s, warm, a point with no gait (the target)
 
 
 def main():

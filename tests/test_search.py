@@ -1,6 +1,6 @@
 """The default search (analysis/search.py): it says why it found no gait, and it still finds the gaits.
 
-The three points of issue 19 have no gait: the stable UVPDW family of the
+Three points have no gait: the stable UVPDW family of the
 anchor (R = 0.3 m, phi = 0.02 rad) ends at the controller's singular set
 before reaching them (arclength in R and phi ends with |dtheta_H| at the
 threshold), and Newton from a dense grid of section points converges

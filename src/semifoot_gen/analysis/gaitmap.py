@@ -184,7 +184,7 @@ def foot_field(params) -> str:
 
 def default_controller(params, phi: float):
     """UVPDW(phi) on level ground, or Passive() (slope phi) for a model that walks passively only."""
-    return UVPDW(phi=phi) if "uvpdw" in model_of(params).controllers else Passive()
+    return UVPDW(phi=phi) if model_of(params).default_controller == "uvpdw" else Passive()
 
 
 def gait_map(params, R, phi, controller=None, *, progress: bool = True, workers: int = 2, **find_kw) -> GaitMap:

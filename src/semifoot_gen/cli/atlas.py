@@ -89,7 +89,7 @@ def build(args):
     if unknown:
         raise InputError(f"unknown parameter {', '.join(unknown)} for the {args.model} model (known: {', '.join(known)})")
     params = cls(**values)  # ParameterError lists every problem
-    name = args.controller or ("uvpdw" if "uvpdw" in model_named(args.model).controllers else "passive")
+    name = args.controller or model_named(args.model).default_controller
     controller = Passive() if name == "passive" else UVPDW(phi=args.phi)
     axes = {}
     for text in args.axis:

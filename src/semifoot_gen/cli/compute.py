@@ -103,7 +103,7 @@ def default_controller(model_name: str) -> str:
     from semifoot_gen.models.registry import model_named
 
     try:
-        return "uvpdw" if "uvpdw" in model_named(model_name).controllers else "passive"
+        return model_named(model_name).default_controller
     except ValueError:
         return "uvpdw"
 

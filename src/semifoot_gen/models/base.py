@@ -260,6 +260,11 @@ class HybridModel:
         """Half the inter-leg angle at the step-ending impact of the pre-impact state y_minus, eq. (19) [rad]."""
         return self.geometry.half_angle(y_minus, params)
 
+    @property
+    def default_controller(self) -> str:
+        """The controller used when none is given: UVPDW where the model walks with it, else its first."""
+        return "uvpdw" if "uvpdw" in self.controllers else self.controllers[0]
+
     def check_controller(self, controller) -> None:
         """CapabilityError unless the model walks with this controller."""
         name = getattr(controller, "name", None)
