@@ -108,6 +108,14 @@ def available_memory() -> int | None:
         return None
 
 
+def grid_points(*axes) -> int:
+    """The number of points of the grid axes[0] x axes[1] x ..., read from the axes' sizes (nothing is converted)."""
+    n = 1
+    for a in axes:
+        n *= int(np.size(a)) if not isinstance(a, (str, bytes)) else 1
+    return n
+
+
 def check_grid_memory(n_points, bytes_per_point, what: str, available=None) -> None:
     """Raise InputError if ``n_points`` x ``bytes_per_point`` exceeds MEMORY_FRACTION of the available memory.
 

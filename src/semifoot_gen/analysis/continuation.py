@@ -23,6 +23,8 @@ from semifoot_gen.analysis.parameters import set_parameter  # noqa: F401 (public
 from semifoot_gen.errors import InputError
 from semifoot_gen.models.registry import model_of
 
+GAIT_BYTES = 4096  # one Gait record (state, multipliers, sensitivities) per value [bytes]
+
 
 @dataclasses.dataclass(frozen=True)
 class GaitFamily:
@@ -88,6 +90,7 @@ def continuation(params, controller, parameter: str, values, guess=None, progres
 
     model_of(params)
     set_parameter(params, controller, parameter, 0.0) if not isinstance(parameter, str) else None
+    _checks.check_grid_memory(_checks.grid_points(values), GAIT_BYTES, f"continuation: the {parameter} values")
     vals = np.asarray(_checks.angles(values, str(parameter), -math.inf, math.inf), float)
     if vals.ndim != 1 or vals.size == 0:
         raise InputError(f"{parameter} values must be a non-empty 1-D array; got shape {vals.shape}")

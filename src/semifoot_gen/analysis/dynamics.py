@@ -68,8 +68,18 @@ def acceleration(params, theta, dtheta, u_H=0.0):
     """ddtheta [rad/s^2] from eq. (1): M ddtheta = S u_H - C dtheta - g; u_H [N m] a float or one per row."""
     M = np.asarray(mass_matrix(params, theta))
     rhs = -np.asarray(bias(params, theta, dtheta))
-    rhs = rhs + np.multiply.outer(np.asarray(u_H, dtype=float), input_map(params))
+    rhs = rhs + np.multiply.outer(_torques(u_H, rhs.shape[:-1]), input_map(params))
     return np.linalg.solve(M, rhs[..., None])[..., 0]
+
+
+def _torques(u_H, rows: tuple) -> np.ndarray:
+    """u_H [N m] as a finite float (a 0-d array) or one value per row (shape ``rows``); InputError naming u_H otherwise."""
+    arr = _checks.real_array(u_H, "u_H", f" with shape () or {rows}")
+    if arr.ndim != 0 and arr.shape != rows:
+        want = "a float (theta is one state)" if rows == () else f"a float or have shape {rows} (one torque per row of theta)"
+        raise _checks.InputError(f"u_H must be {want}; got shape {arr.shape}")
+    _checks.finite(arr, "u_H")
+    return arr
 
 
 def contact_force(params, theta, dtheta, ddtheta):

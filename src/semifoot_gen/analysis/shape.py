@@ -22,6 +22,8 @@ from semifoot_gen import _checks
 from semifoot_gen.errors import InputError, ParameterError
 from semifoot_gen.models.registry import model_of
 
+PARAMS_BYTES = 2048  # one parameter dataclass instance, held per grid point when neither axis is alpha [bytes]
+
 
 def _axis_problems(params, axes, alpha):
     fields = {f.name for f in dataclasses.fields(params)}
@@ -63,6 +65,8 @@ def shape_sweep(params, axes: dict, alpha=None) -> dict:
     if problems:
         raise InputError("; ".join(problems))
     names = list(axes)
+    per_point = 16 + (PARAMS_BYTES if "alpha" not in names else 0)  # sigma1, sigma2 (+ one Params per point)
+    _checks.check_grid_memory(_checks.grid_points(*axes.values()), per_point, f"shape_sweep: the {' x '.join(names)} grid")
     vals = [_values(n, axes[n], problems) for n in names]
     if alpha is not None:
         try:

@@ -17,7 +17,7 @@ import numbers
 
 import numpy as np
 
-from semifoot_gen import InputError, ParameterError, find_gait
+from semifoot_gen import InputError, ParameterError, _checks, find_gait
 from semifoot_gen.analysis.gaitmap import MAP_FIND_DEFAULTS
 
 FORMAT = 1  # version of the store layout
@@ -27,6 +27,7 @@ DEFAULT_CHUNK = 256  # points per chunk, whole lines along the fastest axis firs
 # digits for speed too, and their points are seeded along lines like the map's rows
 FIND_DEFAULTS = dict(MAP_FIND_DEFAULTS)
 RESERVED = ("component", "multiplier")
+CHUNK_TASK_BYTES = 16_384  # one chunk's task, future and bookkeeping on the client [bytes]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -138,6 +139,7 @@ def axis_values(name: str, spec) -> np.ndarray:
         start, stop, num = spec
         if num < 1:
             raise InputError(f"axis {name}: range {spec!r} needs num >= 1 points")
+        _checks.check_grid_memory(num, 8, f"axis {name} {spec!r}")
         try:
             vals = np.linspace(float(start), float(stop), int(num))
         except (TypeError, ValueError):
@@ -223,6 +225,10 @@ def make_spec(params, controller, axes, chunk=None, find_kw=None) -> AtlasSpec:
     owners = tuple(_owner(n, params, controller) for n in names)
     values = tuple(axis_values(n, axes[n]) for n in names)
     shape = tuple(v.size for v in values)
+    # the run keeps one task per chunk and, at the end, reads the flags of every point (2 bytes)
+    n_points = int(np.prod(shape, dtype=float))
+    cpts = int(np.prod(chunk_shape(shape, chunk), dtype=float))
+    _checks.check_grid_memory(n_points, 2 + CHUNK_TASK_BYTES / cpts, f"the atlas grid {' x '.join(map(str, shape))}")
     spec = AtlasSpec(params, controller, names, values, owners, chunk_shape(shape, chunk), _find_options(dict(find_kw or {})))
     _probe(spec)
     return spec

@@ -9,8 +9,11 @@ CapabilityError naming both.  The two-link numerics are in
 
 from __future__ import annotations
 
+from semifoot_gen import _checks
 from semifoot_gen.impact.algebra import HeelStrike
 from semifoot_gen.models.registry import model_of
+
+SWEEP_BYTES_PER_POINT = 32  # sigma1, sigma2 and, in blocks, one copy of each [bytes]
 
 
 def heel_strike(params, theta, dtheta) -> HeelStrike:
@@ -40,6 +43,8 @@ def sv_sweep(params, R, alpha, *, progress: bool = False):
     when stderr is a terminal); the numbers are the same.
     """
     run = model_of(params).capability("sv_sweep")
+    # before any conversion: a 10^7 x 10^7 grid is refused here, with the estimate, not by numpy's MemoryError
+    _checks.check_grid_memory(_checks.grid_points(R, alpha), SWEEP_BYTES_PER_POINT, "sv_sweep: the R x alpha grid")
     if not progress:
         return run(params, R, alpha)
     return _sv_sweep_blocks(run, params, R, alpha)
