@@ -36,3 +36,7 @@ class CapabilityError(TypeError):
 
 class OutputError(OSError):
     """An output file or folder could not be written (``filename`` names it); the old file, if any, is intact."""
+
+
+class WorkerError(RuntimeError):
+    """Worker processes died (killed, out of memory) more often than the retries allow; finished work is kept."""

@@ -14,6 +14,7 @@ grid point (numba compiles or loads its cache once per worker process).
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import logging
 import os
@@ -40,7 +41,7 @@ def connect(client=None, scheduler=None, workers=None):
     if client is not None:
         if scheduler is not None or workers is not None:
             raise InputError("give client= or scheduler= / workers=, not both")
-        return client, lambda: None
+        return client, lambda fast=False: None
     from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -50,7 +51,7 @@ def connect(client=None, scheduler=None, workers=None):
             c = Client(scheduler, timeout=30)
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"cannot reach the Dask scheduler {scheduler}: {' '.join(str(exc).split())}") from None
-        return c, c.close
+        return c, lambda fast=False: c.close()
     n = default_workers() if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"workers={workers!r} must be an integer >= 1")
@@ -62,11 +63,37 @@ def connect(client=None, scheduler=None, workers=None):
                                silence_logs=logging.ERROR)
     c = Client(cluster)
 
-    def cleanup():
+    def cleanup(fast: bool = False):
+        if fast:
+            _kill_workers(cluster)
         c.close()
-        cluster.close()
+        cluster.close(timeout=2 if fast else None)
 
     return c, cleanup
+
+
+def _kill_workers(cluster) -> None:
+    """SIGKILL the embedded cluster's worker processes, their nannies told not to restart them.
+
+    A graceful close waits for the running tasks (minutes for a slow point); after Ctrl-C or SIGTERM the
+    chunks in flight are lost anyway (the client writes finished chunks only), so the workers go at once.
+    """
+    import signal
+
+    from distributed.core import Status
+
+    # the cancelled gathers and closing comms would log tracebacks ("Task exception was never retrieved")
+    for name in ("asyncio", "distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        try:
+            nanny.status = Status.closing_gracefully  # the nanny then closes on the worker's exit instead of restarting it
+            pid = nanny.process.process.pid
+        except AttributeError:
+            continue
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
 
 
 def describe(client) -> str:
@@ -149,10 +176,13 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
             t0 = time.perf_counter()
             done_points = spec.size - sum(_points(spec, idx) for idx in todo)
             n = run_chunks(client, spec, group, todo, progress, done_points)
-            return {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
-                    "warm_seconds": sizes["seconds"]}
-    finally:
-        cleanup()
+            result = {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
+                      "warm_seconds": sizes["seconds"]}
+    except BaseException:
+        cleanup(fast=True)
+        raise
+    cleanup()
+    return result
 
 
 def _points(spec: AtlasSpec, idx) -> int:

@@ -24,11 +24,13 @@ PROG = "semifoot"
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 EXIT_CODES = """\
-exit codes: 0 success; 1 no gait found / a claim computation failed; 2 bad input
+exit codes: 0 success; 1 no gait found / a claim computation failed / a file could
+not be written (full disk, read-only folder: the path and errno are named); 2 bad input
 (one line on stderr naming the argument, the value and the allowed range);
 3 a bug in semifoot_gen (one line; run again with `semifoot --debug COMMAND ...`
 for the traceback and please report it); 130 interrupted (Ctrl-C; no partial
-output file is left, an existing file keeps its old complete contents).
+output file is left, an existing file keeps its old complete contents);
+143 terminated (SIGTERM, handled like Ctrl-C; a rerun of an atlas resumes).
 """
 
 UNITS = """\

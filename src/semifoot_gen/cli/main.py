@@ -11,7 +11,8 @@
 Every input is checked before any work, all problems at once, in one line on
 stderr.  Exit codes (cli/args.py: EXIT_CODES): 0 success, 1 no gait / a claim
 computation failed, 2 bad input, 3 a bug (traceback with --debug), 130
-interrupted.  Files are written atomically with their provenance (outputs.py).
+interrupted (Ctrl-C), 143 terminated (SIGTERM; _signals.py); a file that cannot be written (full disk,
+read-only folder) is exit 1.  Files are written atomically with their provenance (outputs.py).
 Parsing helpers live in cli/args.py, the parser in cli/parser.py, the commands in cli/compute.py and cli/report.py.
 """
 
@@ -23,11 +24,12 @@ import time
 import traceback
 from pathlib import Path
 
+from semifoot_gen import _signals
 from semifoot_gen.cli import args as A
 from semifoot_gen.cli import compute, report
 from semifoot_gen.cli import parser as cli_parser
 from semifoot_gen.cli.args import CLIError
-from semifoot_gen.errors import InputError, KernelManifestError, OutputError, ParameterError, WalkingError
+from semifoot_gen.errors import InputError, KernelManifestError, OutputError, ParameterError, WalkingError, WorkerError
 
 PROG = A.PROG
 
@@ -93,12 +95,19 @@ def _report(prefix: str, exc: BaseException, debug: bool, argv: list) -> int:
     if debug:
         traceback.print_exception(exc, file=sys.stderr)
     if isinstance(exc, KeyboardInterrupt):
-        print(f"{prefix}: interrupted (no partial output written)", file=sys.stderr)
+        how = "terminated (SIGTERM)" if isinstance(exc, _signals.Terminated) else "interrupted"
+        print(f"{prefix}: {how}; finished files and chunks are kept, no partial output written", file=sys.stderr)
         if not debug:
             # an object cut off mid-construction (e.g. numpy's ZipFile) would print "Exception ignored"
             # with a traceback from its finaliser at exit; the temporary file is already removed
             sys.unraisablehook = lambda unraisable: None
-        return A.EXIT_INTERRUPTED
+        return _signals.EXIT_TERMINATED if isinstance(exc, _signals.Terminated) else A.EXIT_INTERRUPTED
+    if isinstance(exc, WorkerError):
+        print(f"{prefix}: failed: {_one_line(exc)}; rerun to resume", file=sys.stderr)
+        return A.EXIT_FAILED
+    if isinstance(exc, OutputError):  # a full disk or a read-only folder: the run failed, the input was fine
+        print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
+        return A.EXIT_FAILED
     if isinstance(exc, USER_ERRORS):
         print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
         return A.EXIT_INPUT
@@ -136,7 +145,7 @@ def main(argv=None) -> int:
 
         if getattr(args, "controller", "") is None:  # the model's own default, recorded as run
             args.controller = compute.default_controller(args.model)
-        with outputs.recording([PROG, *argv], _options(args)):
+        with _signals.terminate_as_interrupt(), outputs.recording([PROG, *argv], _options(args)):
             return int(args.func(args) or 0)
     except SystemExit:
         raise

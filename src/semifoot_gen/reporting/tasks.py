@@ -4,15 +4,25 @@ A task is ``(key, function, kwargs)`` with a module-level function (it runs
 in a spawned worker process: nothing inherited from a running numba).  Tasks
 start in the order given, so list the longest first.  ``workers=1`` runs them
 in this process, in order.  A task that raises is reported by its key with the
-exception (``TaskError``); the others finish first.  Ctrl-C cancels what has
-not started and stops the workers.
+exception (``TaskError``); the others finish first.  Ctrl-C (and SIGTERM, see
+_signals.py) cancels what has not started and stops the workers.  A worker
+process that dies (killed, out of memory) breaks the pool: it is restarted and
+the unfinished tasks are submitted again (results already in are kept), at most
+MAX_POOL_RESTARTS times, then WorkerError.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from semifoot_gen import _signals
+from semifoot_gen.errors import WorkerError
+
+MAX_POOL_RESTARTS = 3  # a dead worker process restarts the pool at most this often per run
 
 
 class TaskError(RuntimeError):
@@ -63,12 +73,36 @@ def _call(fn, kw, run):
 
 
 def _run_pool(tasks, workers, bar, results, errors) -> None:
+    """Run the tasks on a spawn pool; a pool broken by a dead worker is restarted with the unfinished tasks.
+
+    At most MAX_POOL_RESTARTS restarts (a task that kills its worker every time ends the run with WorkerError);
+    none once the command is stopping (SIGTERM / Ctrl-C).
+    """
     from semifoot_gen.reporting import outputs
 
     run = outputs.current_recording()
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+    for restart in range(MAX_POOL_RESTARTS + 1):
+        todo = [t for t in tasks if t[0] not in results and t[0] not in errors]
+        if not todo:
+            return
+        dead = _one_pool(todo, workers, bar, results, errors, run)
+        if dead is None:
+            return
+        left = [t[0] for t in tasks if t[0] not in results and t[0] not in errors]
+        if _signals.stopping():
+            raise KeyboardInterrupt
+        if restart == MAX_POOL_RESTARTS:
+            raise WorkerError(f"worker processes died {restart + 1} times ({dead}); unfinished tasks: {', '.join(left)}")
+        print(f"tasks: a worker process died ({dead}); restarting the pool for the {len(left)} unfinished tasks "
+              f"({', '.join(left)})", file=sys.stderr, flush=True)
+
+
+def _one_pool(todo, workers, bar, results, errors, run):
+    """One pool over ``todo``; None when every task finished, else what broke the pool (a worker died)."""
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=mp.get_context("spawn"))
+    broken = None
     try:
-        futs = {pool.submit(_call, fn, kw, run): key for key, fn, kw in tasks}
+        futs = {pool.submit(_call, fn, kw, run): key for key, fn, kw in todo}
         pending = set(futs)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
@@ -76,12 +110,24 @@ def _run_pool(tasks, workers, bar, results, errors) -> None:
                 key = futs[f]
                 try:
                     results[key] = f.result()
+                except BrokenProcessPool as exc:  # a worker died: the task is not at fault, run it again
+                    broken = str(exc) or type(exc).__name__
+                    continue
                 except Exception as exc:  # noqa: BLE001
                     errors[key] = exc
                 bar.update(1)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
+        _stop_pool(pool)
         raise
+    if broken is not None:
+        _stop_pool(pool)
+        return broken
     pool.shutdown(wait=True)
+    return None
+
+
+def _stop_pool(pool) -> None:
+    """Cancel what has not started and terminate the worker processes (no waiting for running tasks)."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()

@@ -1,0 +1,60 @@
+"""SIGTERM handled like Ctrl-C: the command stops, cleans up and exits with 143.
+
+``semifoot`` runs every subcommand inside :func:`terminate_as_interrupt`
+(cli/main.py), so a command added later gets the same behaviour without
+code of its own.  Within the block the first SIGTERM raises
+:class:`Terminated` (a KeyboardInterrupt) in the main thread, which unwinds
+through the same cleanup as Ctrl-C: ``finally`` blocks remove temporary
+files (reporting/outputs.py: atomic_path), stop worker processes
+(reporting/tasks.py, atlases/engine.py) and leave every finished file or
+chunk as it is.  Later SIGTERMs during the cleanup are ignored, so the
+cleanup itself is never cut short.  Long loops may poll :func:`stopping`
+(e.g. not to restart a worker pool that died because the whole process
+group was terminated).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+
+EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, the shell's code for "killed by SIGTERM"
+
+_stop = threading.Event()
+
+
+class Terminated(KeyboardInterrupt):
+    """The process received SIGTERM; handled like Ctrl-C, but the command exits with 143."""
+
+
+def stopping() -> bool:
+    """True once SIGTERM (or Ctrl-C, see :func:`note_interrupt`) has asked the running command to stop."""
+    return _stop.is_set()
+
+
+def note_interrupt() -> None:
+    """Record that the command is stopping (Ctrl-C caught elsewhere), so loops do not start new work."""
+    _stop.set()
+
+
+def _handler(signum, frame):
+    if _stop.is_set():
+        return  # already stopping: let the cleanup finish
+    _stop.set()
+    raise Terminated(f"terminated by signal {signal.Signals(signum).name}")
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """Within the block, SIGTERM raises :class:`Terminated` in the main thread (a no-op off the main thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGTERM, _handler)
+    _stop.clear()
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+        _stop.clear()
