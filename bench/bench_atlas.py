@@ -57,7 +57,7 @@ def run_atlas(client, R, phi, folder: Path, k: int):
 
 
 def write_cost(folder: Path) -> float:
-    """Seconds for the client to write one 256-point chunk (every variable, then the marker)."""
+    """Seconds for the client to write one 256-point chunk (every variable, its digest, then the marker)."""
     from semifoot_gen import CompassParams, UVPDW
     from semifoot_gen.atlases import store
     from semifoot_gen.atlases.points import _empty
@@ -72,7 +72,7 @@ def write_cost(folder: Path) -> float:
     arrays = store.open_arrays(store.open_group(path))
     values = _empty((1, 256), sizes)
     for i in range(16):
-        store.write_chunk(arrays, spec, (i, 0), values)
+        store.write_chunk(arrays, spec, (i, 0), values, path)
     return (time.perf_counter() - t) / 16
 
 

@@ -14,6 +14,12 @@ writable (a read-only install with a read-only home), numba would refuse
 ``cache=True`` at import ("no locator available"); :func:`refresh` then
 points numba at a fresh temporary folder, removed at exit, and warns once:
 everything works, but compiles in every new process.
+
+A damaged cache file (a truncated or overwritten ``.nbi`` index or ``.nbc``
+data file) makes numba itself fail with an unpickling traceback;
+:func:`tolerate_damaged_files` makes it treat such a file as a cache miss:
+the function is compiled again and the save replaces the file.  Files from
+another numba version carry that version in the index and numba ignores them.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from __future__ import annotations
 import atexit
 import hashlib
 import os
+import pickle
 import shutil
 import tempfile
 import warnings
@@ -146,6 +153,7 @@ def refresh(runtime_dir: Path, generated_dir: Path) -> bool:
     Call before any ``cache=True`` function is defined.  Falls back to a
     temporary cache folder (one :class:`CacheWarning`) where no folder is writable.
     """
+    tolerate_damaged_files()
     digest = sources_digest(runtime_dir, generated_dir)
     sources = source_folders(runtime_dir, generated_dir)
     folders = [cache_folder(d) for d in sources]
@@ -156,3 +164,33 @@ def refresh(runtime_dir: Path, generated_dir: Path) -> bool:
     for folder in dict.fromkeys(f for f in folders if f is not None):
         dropped |= _drop_stale(folder, digest)
     return dropped
+
+
+# what unpickling a truncated or overwritten cache file raises
+_DAMAGE = (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError, ImportError, IndexError, KeyError)
+
+
+def tolerate_damaged_files() -> None:
+    """Make numba read a damaged cache file as a miss (recompile, then overwrite) instead of raising."""
+    try:
+        from numba.core.caching import IndexDataCacheFile
+    except ImportError:
+        return
+    if getattr(IndexDataCacheFile, "_semifoot_tolerant", False):
+        return
+    load_index, load_data = IndexDataCacheFile._load_index, IndexDataCacheFile._load_data
+
+    def _load_index(self):
+        try:
+            return load_index(self)
+        except _DAMAGE:
+            return {}  # as if empty: the next save writes a fresh index
+
+    def _load_data(self, name):
+        try:
+            return load_data(self, name)
+        except _DAMAGE as exc:  # IndexDataCacheFile.load reads an OSError as "not cached"
+            raise OSError(f"damaged numba cache file {name}") from exc
+
+    IndexDataCacheFile._load_index, IndexDataCacheFile._load_data = _load_index, _load_data
+    IndexDataCacheFile._semifoot_tolerant = True

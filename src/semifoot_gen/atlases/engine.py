@@ -21,7 +21,11 @@ import os
 import sys
 import time
 
+from pathlib import Path
+
 from semifoot_gen import InputError, ParameterError
+from semifoot_gen._liveness import Watch
+from semifoot_gen.errors import WorkerError
 
 import semifoot_gen.atlases.points as points
 import semifoot_gen.atlases.store as store
@@ -109,25 +113,73 @@ def describe(client) -> str:
     return f"{n} worker{'s' if n != 1 else ''} at {info.get('address', '?')}; {dash}"
 
 
-def warm_workers(client, spec: AtlasSpec) -> dict:
+def warm_workers(client, spec: AtlasSpec, progress: bool = False) -> dict:
     """Run points.warm once on every worker (in its task thread); the model's array sizes."""
     addrs = sorted(client.scheduler_info().get("workers", {}))
     if not addrs:
         client.wait_for_workers(1, timeout=120)
         addrs = sorted(client.scheduler_info()["workers"])
-    futs = [client.submit(points.warm, spec, workers=[a], allow_other_workers=False, pure=False, key=f"atlas-warm-{a}")
+    # other workers allowed: a worker that dies while compiling is replaced under a new address
+    futs = [client.submit(points.warm, spec, workers=[a], allow_other_workers=True, pure=False, key=f"atlas-warm-{a}")
             for a in addrs]
+    watch = Watch("atlas", enabled=progress)
     try:
-        results = client.gather(futs)
+        results = [_result(f) for f in _as_they_finish(client, futs, watch, "numba compiling (or loading its cache) "
+                                                       "on every worker before the first chunk")]
     except (InputError, ParameterError, TypeError) as exc:
         raise InputError(f"find_gait options {spec.find_kw}: {' '.join(str(exc).split())}") from None
     return {"state": results[0]["state"], "multiplier": results[0]["multiplier"],
             "seconds": max(r["seconds"] for r in results), "workers": len(addrs)}
 
 
-def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int) -> int:
-    """Compute the chunks ``todo`` on the cluster and write each as it arrives; returns the points computed."""
+def _result(fut):
+    """The future's result; a task that killed its workers too often (KilledWorker) is a WorkerError."""
+    from distributed.scheduler import KilledWorker
+
+    try:
+        return fut.result()
+    except KilledWorker as exc:
+        raise WorkerError(f"{fut.key}: its worker processes died repeatedly ({' '.join(str(exc).split())[:200]}); "
+                          "finished chunks are in the store, rerun to resume") from None
+
+
+def _as_they_finish(client, futs, watch, what: str):
+    """Yield the futures as they finish, polling (Ctrl-C / SIGTERM are handled at once); liveness lines on ``watch``.
+
+    WorkerError once no worker has been alive for ``watch.seconds`` (the cluster lost every worker).
+    """
     from dask.distributed import as_completed
+
+    ac = as_completed(futs)
+    n0 = max(1, len(client.scheduler_info().get("workers", {})))
+    none_since = None
+    while not ac.is_empty():
+        batch = ac.next_batch(block=False)
+        for fut in batch:
+            watch.tick()
+            yield fut
+        if batch:
+            continue
+        time.sleep(0.1)
+        alive = len(client.scheduler_info().get("workers", {}))
+        none_since = None if alive else (none_since or time.monotonic())
+        if none_since is not None and time.monotonic() - none_since > watch.seconds:
+            raise WorkerError(f"every Dask worker is gone (none for {watch.seconds:.0f} s); finished chunks are in "
+                              "the store, rerun to resume")
+        watch.check(lambda: _waiting(client, what, alive, n0))
+
+
+def _waiting(client, what: str, alive: int, n0: int) -> str:
+    """What the run waits for: its tasks per worker, and dead workers."""
+    running = sum(len(v) for v in client.processing().values())
+    text = f"{what}: {running} task{'s' if running != 1 else ''} running on {alive} worker{'s' if alive != 1 else ''}"
+    if alive < n0:
+        text += f"; {n0 - alive} of {n0} workers died (their tasks are retried on the others and restarted workers)"
+    return text + " (a slow point is bounded by point_timeout)"
+
+
+def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int, path: Path) -> int:
+    """Compute the chunks ``todo`` on the cluster and write each as it arrives; returns the points computed."""
     from tqdm import tqdm
 
     sizes = store.sizes_of(group)
@@ -135,15 +187,18 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
     futs = [client.submit(points.run_chunk, spec, idx, sizes, pure=False, key=f"atlas-chunk-{'-'.join(map(str, idx))}")
             for idx in todo]
     computed = 0
+    watch = Watch("atlas", enabled=progress)
     try:
         with tqdm(total=spec.size, initial=done_points, desc="atlas", unit="pt", disable=None if progress else True,
                   smoothing=0.1, dynamic_ncols=True) as bar:
-            for fut in as_completed(futs):
+            for fut in _as_they_finish(client, futs, watch, "chunks"):
                 try:
-                    res = fut.result()
+                    res = _result(fut)
+                except WorkerError:
+                    raise
                 except Exception as exc:  # noqa: BLE001  (not a point failure: the chunk code itself)
                     raise RuntimeError(f"atlas chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
-                store.write_chunk(arrays, spec, res["index"], res["arrays"])
+                store.write_chunk(arrays, spec, res["index"], res["arrays"], path)
                 computed += res["points"]
                 bar.update(res["points"])
     finally:
@@ -152,37 +207,44 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
 
 
 def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, progress=True, attrs=None) -> dict:
-    """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds)."""
-    stored = store.read_fingerprint(path)
-    if stored is not None:
-        store.refuse_if_different(path, stored, spec)
-        group = store.open_group(path)
-        if not store.pending(group, spec):
-            return {"chunks": 0, "points": 0, "seconds": 0.0, "already": len(spec.chunks())}
-    client, cleanup = connect(client, scheduler, workers)
-    try:
-        if progress:
-            print(f"atlas: {describe(client)}", file=sys.stderr, flush=True)
-        sizes = warm_workers(client, spec)
-        if stored is None:
-            store.create(path, spec, sizes, attrs if attrs is not None else attributes(spec))
-        group = store.open_group(path)
-        with store.lock(path):
-            todo = store.pending(group, spec)
-            already = len(spec.chunks()) - len(todo)
-            if progress and already:
-                print(f"atlas: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
-                      file=sys.stderr, flush=True)
-            t0 = time.perf_counter()
-            done_points = spec.size - sum(_points(spec, idx) for idx in todo)
-            n = run_chunks(client, spec, group, todo, progress, done_points)
-            result = {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
-                      "warm_seconds": sizes["seconds"]}
-    except BaseException:
-        cleanup(fast=True)
-        raise
-    cleanup()
-    return result
+    """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds).
+
+    The store's lock is taken first: a second run on the same store refuses at once, naming the first.
+    """
+    path = Path(path)
+    with store.lock(path):
+        stored = store.read_fingerprint(path)
+        if stored is not None:
+            store.refuse_if_different(path, stored, spec)
+            if not store.pending(store.open_group(path), spec, path):
+                return {"chunks": 0, "points": 0, "seconds": 0.0, "already": len(spec.chunks())}
+        client, cleanup = connect(client, scheduler, workers)
+        try:
+            result = _fill(client, spec, path, stored, progress, attrs)
+        except BaseException:
+            cleanup(fast=True)
+            raise
+        cleanup()
+        return result
+
+
+def _fill(client, spec: AtlasSpec, path: Path, stored, progress: bool, attrs) -> dict:
+    if progress:
+        print(f"atlas: {describe(client)}", file=sys.stderr, flush=True)
+    sizes = warm_workers(client, spec, progress)
+    if stored is None:
+        store.create(path, spec, sizes, attrs if attrs is not None else attributes(spec))
+    group = store.open_group(path)
+    todo = store.pending(group, spec, path, say=lambda text: print(f"atlas: {text}", file=sys.stderr, flush=True))
+    already = len(spec.chunks()) - len(todo)
+    if progress and already:
+        print(f"atlas: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
+              file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    done_points = spec.size - sum(_points(spec, idx) for idx in todo)
+    n = run_chunks(client, spec, group, todo, progress, done_points, path)
+    return {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
+            "warm_seconds": sizes["seconds"]}
 
 
 def _points(spec: AtlasSpec, idx) -> int:

@@ -46,9 +46,11 @@ DESCRIPTIONS = {
     "multipliers_real": "Floquet multipliers, real part", "multipliers_imag": "Floquet multipliers, imaginary part",
     "exists": "a period-1 gait was found (Newton converged)", "stable": "exists and max |multiplier| < 1",
     "status": "'converged' or why there is no gait ('' = chunk not computed yet)",
+    "chunk_sha256": "SHA-256 of the chunk's files in every variable ('' = not done), checked on open and resume",
     "chunk_writes": "completed writes of each atlas chunk (0 = not done; 1 after any interruptions and resumes)",
 }
 MARKER = "chunk_writes"
+SUMS = "chunk_sha256"  # per atlas chunk: SHA-256 of its files in every variable, written just before the marker
 # Zarr v2 layout: its fixed-width unicode strings (status) are part of the spec; zarr v3 has none yet
 ZARR_FORMAT = 2
 ATTR = "semifoot_atlas"  # the canonical fingerprint (JSON)
@@ -92,6 +94,7 @@ def _template(spec: AtlasSpec, sizes: dict, attrs: dict):
     data["stable"] = (dims, da.zeros(shape, dtype=bool, chunks=ch))
     data["status"] = (dims, da.full(shape, "", dtype=f"<U{STATUS_WIDTH}", chunks=ch))
     data[MARKER] = ([f"chunk_{n}" for n in dims], da.zeros(spec.grid, dtype=np.int32, chunks=(1,) * len(dims)))
+    data[SUMS] = ([f"chunk_{n}" for n in dims], da.full(spec.grid, "", dtype="<U64", chunks=(1,) * len(dims)))
     coords = {n: (n, v, {"units": attrs["axis_units"].get(n, "")}) for n, v in zip(spec.names, spec.values)}
     coords["component"] = np.arange(ns)
     coords["multiplier"] = np.arange(nm)
@@ -99,7 +102,7 @@ def _template(spec: AtlasSpec, sizes: dict, attrs: dict):
     for k, var in ds.data_vars.items():
         var.attrs.update({"units": UNITS.get(k, ""), "description": DESCRIPTIONS.get(k, "")})
     # no fill-value masking for flags, counters and strings: their zero / "" is a value
-    encoding = {k: {"_FillValue": None} for k in ("exists", "stable", "status", MARKER)}
+    encoding = {k: {"_FillValue": None} for k in ("exists", "stable", "status", MARKER, SUMS)}
     return ds, encoding
 
 
@@ -118,20 +121,12 @@ def create(path: Path, spec: AtlasSpec, sizes: dict, attrs: dict) -> None:
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-@contextlib.contextmanager
 def lock(path: Path):
-    """Hold the store's write lock (flock on the directory itself); InputError if another run holds it."""
-    import fcntl
+    """The store's write lock (a ``.NAME.lock`` file beside it, naming the holder); BusyError if another run has it."""
+    from semifoot_gen._locks import exclusive
 
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            raise InputError(f"another atlas run is writing into {path} (it holds the store's lock)") from None
-        yield
-    finally:
-        os.close(fd)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return exclusive(path.parent / f".{path.name}.lock", f"the atlas store {path}")
 
 
 def open_group(path: Path):
@@ -144,10 +139,58 @@ def sizes_of(group) -> dict:
     return {"state": int(group["state"].shape[-1]), "multiplier": int(group["multipliers_real"].shape[-1])}
 
 
-def pending(group, spec: AtlasSpec) -> list:
-    """Chunk indices whose marker is 0 (never completed), in grid order."""
+def pending(group, spec: AtlasSpec, path: Path, say=None) -> list:
+    """Chunk indices not completed (marker 0) or whose files do not verify, in grid order.
+
+    ``say(text)`` is told about each chunk that was complete but does not verify (it is recomputed).
+    """
     done = np.asarray(group[MARKER][...])
-    return [idx for idx in spec.chunks() if done[idx] == 0]
+    out = []
+    arrays = open_arrays(group)
+    for idx in spec.chunks():
+        if done[idx] == 0:
+            out.append(idx)
+        elif not verifies(path, arrays, idx):
+            out.append(idx)
+            if say is not None:
+                say(f"chunk {idx} ({_region(spec, idx)}) does not verify (its files changed after it was written); "
+                    "recomputing it")
+    return out
+
+
+def _chunk_files(path: Path, arrays: dict, index: tuple):
+    """(name, file) of every variable's chunk file of atlas chunk ``index`` (the marker and sums excluded)."""
+    for name in sorted(arrays):
+        arr = arrays[name]
+        if name in (MARKER, SUMS) or arr.ndim < len(index) or name in arr.attrs.get("_ARRAY_DIMENSIONS", [])[:1]:
+            continue
+        key = arr.metadata.encode_chunk_key(tuple(index) + (0,) * (arr.ndim - len(index)))
+        yield name, path / name / key
+
+
+def digest(path: Path, arrays: dict, index: tuple) -> str:
+    """SHA-256 over the bytes of chunk ``index`` in every variable (an absent file, zarr's all-fill chunk, counts too)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name, f in _chunk_files(path, arrays, index):
+        try:
+            data = f.read_bytes()
+        except FileNotFoundError:
+            data = b"<absent>"
+        h.update(f"{name}:{len(data)}:".encode() + data)
+    return h.hexdigest()
+
+
+def verifies(path: Path, arrays: dict, index: tuple) -> bool:
+    """The chunk's files hash to its recorded digest (a store written before digests existed: True)."""
+    if SUMS not in arrays:
+        return True
+    return str(arrays[SUMS][index]) == digest(path, arrays, index)
+
+
+def _region(spec: AtlasSpec, index) -> str:
+    return ", ".join(f"{n} {v[s][0]:g}..{v[s][-1]:g}" for n, v, s in zip(spec.names, spec.values, spec.slices(index)))
 
 
 def open_arrays(group) -> dict:
@@ -155,23 +198,39 @@ def open_arrays(group) -> dict:
     return {name: arr for name, arr in group.arrays()}
 
 
-def write_chunk(arrays: dict, spec: AtlasSpec, index: tuple, values: dict) -> None:
-    """Every variable of one chunk, then its marker (last: the chunk is complete or not marked)."""
+def write_chunk(arrays: dict, spec: AtlasSpec, index: tuple, values: dict, path: Path) -> None:
+    """Every variable of one chunk, its digest, then its marker (last: the chunk is complete or not marked)."""
     region = spec.slices(index)
     for name, data in values.items():
         arrays[name][region] = data
+    if SUMS in arrays:
+        arrays[SUMS][index] = digest(path, arrays, index)
     marker = arrays[MARKER]
     marker[index] = int(marker[index]) + 1
 
 
-def open_atlas(store):
-    """The atlas in ``store`` as an xarray Dataset (lazily loaded; ``.load()`` reads it all)."""
+def open_atlas(store, verify: bool = True):
+    """The atlas in ``store`` as an xarray Dataset (lazily loaded; ``.load()`` reads it all).
+
+    ``verify``: every completed chunk's files are hashed against the digest recorded when it was written;
+    InputError naming the first chunk that does not verify (a truncated or overwritten chunk file).
+    """
     import xarray as xr
+    import zarr
 
     path = store_path(store)
     read_fingerprint(path)
     if not path.exists():
         raise InputError(f"no atlas store at {path}")
+    if verify:
+        group = zarr.open_group(str(path), mode="r", zarr_format=ZARR_FORMAT)
+        arrays = open_arrays(group)
+        done = np.asarray(arrays[MARKER][...])
+        for index in zip(*np.nonzero(done)):
+            index = tuple(int(i) for i in index)
+            if not verifies(path, arrays, index):
+                raise InputError(f"atlas store {path}: chunk {index} does not verify (its files changed after it was "
+                                 "written: truncated or overwritten); rerun the same `semifoot atlas` to recompute it")
     return xr.open_zarr(path, consolidated=False, chunks=None, zarr_format=ZARR_FORMAT)
 
 

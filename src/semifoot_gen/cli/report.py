@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from semifoot_gen._locks import output_folder
 from semifoot_gen.cli import args as A
 from semifoot_gen.cli.args import CLIError
 
@@ -12,8 +13,9 @@ def cmd_figures(args) -> int:
     from semifoot_gen.reporting import figures
 
     A.fail_if(A.output_dir_problems(args.out))
-    for p in figures.all_figures(args.out, quick=args.quick, progress=not args.quiet):
-        print(p)
+    with output_folder(args.out):
+        for p in figures.all_figures(args.out, quick=args.quick, progress=not args.quiet):
+            print(p)
     return A.EXIT_OK
 
 
@@ -28,8 +30,9 @@ def cmd_claims(args) -> int:
     from semifoot_gen.reporting import claims
 
     A.fail_if(A.output_dir_problems(args.out))
-    report = claims.run_all(quick=args.quick, progress=not args.quiet, workers=_workers(args))
-    paths = claims.write_report(report, args.out)
+    with output_folder(args.out):
+        report = claims.run_all(quick=args.quick, progress=not args.quiet, workers=_workers(args))
+        paths = claims.write_report(report, args.out)
     print(claims.summary_line(report) + "; wrote " + ", ".join(str(p) for p in paths))
     return A.EXIT_OK if all(c["verdict"] != "error" for c in report["claims"]) else A.EXIT_FAILED
 
@@ -39,7 +42,8 @@ def cmd_paper(args) -> int:
 
     A.fail_if(A.output_dir_problems(args.out))
     t0 = time.perf_counter()
-    index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet, workers=_workers(args))
+    with output_folder(args.out):
+        index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet, workers=_workers(args))
     print(f"paper: wrote {index} in {time.perf_counter() - t0:.1f} s")
     return A.EXIT_OK
 
