@@ -24,7 +24,8 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 import numpy as np
 
 from semifoot_gen import _checks
-from semifoot_gen.reporting import outputs
+from semifoot_gen._liveness import Watch
+from semifoot_gen.reporting import checksums, outputs
 from semifoot_gen.analysis.continuation import continuation, error_gait, set_parameter  # noqa: F401  (continuation: re-exported)
 from semifoot_gen.analysis.gait import check_find_options, find_gait
 from semifoot_gen.controllers import UVPDW, Passive
@@ -82,14 +83,22 @@ class GaitMap:
 
     @classmethod
     def load(cls, path) -> "GaitMap":
-        """A map written by :meth:`save` or ``semifoot gait-map``; optional members may be missing (NaN)."""
+        """A map written by :meth:`save` or ``semifoot gait-map``; optional members may be missing (NaN).
+
+        Every member is checked against the checksum in the provenance: a file damaged after it was written
+        (cut short, a member overwritten) raises IntegrityError (an InputError) naming it.
+        """
         try:
+            if zipfile.is_zipfile(path):
+                checksums.verify_npz(path)  # every member against its checksum (IntegrityError naming the file)
             z = np.load(path, allow_pickle=False)
             if not isinstance(z, np.lib.npyio.NpzFile):
                 raise ValueError("a single array, not an .npz archive")
             with z:
                 kw = {f.name: z[f.name] for f in dataclasses.fields(cls) if f.name in z.files and f.name != "provenance"}
                 meta = json.loads(str(z["provenance"])) if "provenance" in z.files else None
+        except checksums.IntegrityError:
+            raise
         except (ValueError, EOFError, zipfile.BadZipFile) as exc:  # not an .npz, a torn file, pickled members
             raise InputError(f"cannot read {path} as a gait map: {exc}") from None
         missing = [k for k in ("R", "phi", "exists", "status") if k not in kw]
@@ -157,6 +166,7 @@ def _run_rows(row, Rs, n_cols, workers, progress):
     stop = threading.Event()
     rows = [None] * Rs.size
     pool = ThreadPoolExecutor(max_workers=workers)
+    watch = Watch("gait map", enabled=progress)
     try:
         with tqdm(total=Rs.size * n_cols, desc="gait map", unit="pt", disable=None if progress else True) as bar:
             futs = {pool.submit(row, r, stop): i for i, r in enumerate(Rs)}
@@ -166,12 +176,21 @@ def _run_rows(row, Rs, n_cols, workers, progress):
                 for f in done:
                     rows[futs[f]] = f.result()
                     bar.update(n_cols)
+                    watch.tick()
+                watch.check(lambda: _waiting(futs, pending, Rs))
     except BaseException:
         stop.set()
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
     return rows
+
+
+def _waiting(futs, pending, Rs) -> str:
+    running = sorted(futs[f] for f in pending if f.running())
+    where = ", ".join(f"{Rs[i]:g}" for i in running[:4]) + (" ..." if len(running) > 4 else "")
+    return (f"the rows at R = {where} ({len(pending)} rows left): numba compiling on first use, or a slow point "
+            "(each point is bounded by point_timeout)")
 
 
 def foot_field(params) -> str:

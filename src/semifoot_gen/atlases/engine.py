@@ -26,6 +26,7 @@ from pathlib import Path
 from semifoot_gen import InputError, ParameterError
 from semifoot_gen._liveness import Watch
 from semifoot_gen.errors import WorkerError
+from semifoot_gen.reporting.outputs import probe_writable
 
 import semifoot_gen.atlases.points as points
 import semifoot_gen.atlases.store as store
@@ -212,6 +213,8 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
     The store's lock is taken first: a second run on the same store refuses at once, naming the first.
     """
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    probe_writable(path.parent)  # a read-only folder or a full disk: OutputError before the cluster starts
     with store.lock(path):
         stored = store.read_fingerprint(path)
         if stored is not None:

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen import InputError
+from semifoot_gen.reporting.outputs import write_error
 
 from semifoot_gen.atlases.spec import AtlasSpec, canonical, differences
 
@@ -115,7 +116,7 @@ def create(path: Path, spec: AtlasSpec, sizes: dict, attrs: dict) -> None:
         ds.to_zarr(tmp, mode="w-", compute=False, consolidated=False, zarr_format=ZARR_FORMAT, encoding=encoding)
         os.rename(tmp, path)
     except OSError as exc:
-        raise InputError(f"cannot create the atlas store {path}: {exc.strerror or exc}") from None
+        raise write_error(path, exc) from None
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
@@ -201,12 +202,15 @@ def open_arrays(group) -> dict:
 def write_chunk(arrays: dict, spec: AtlasSpec, index: tuple, values: dict, path: Path) -> None:
     """Every variable of one chunk, its digest, then its marker (last: the chunk is complete or not marked)."""
     region = spec.slices(index)
-    for name, data in values.items():
-        arrays[name][region] = data
-    if SUMS in arrays:
-        arrays[SUMS][index] = digest(path, arrays, index)
-    marker = arrays[MARKER]
-    marker[index] = int(marker[index]) + 1
+    try:
+        for name, data in values.items():
+            arrays[name][region] = data
+        if SUMS in arrays:
+            arrays[SUMS][index] = digest(path, arrays, index)
+        marker = arrays[MARKER]
+        marker[index] = int(marker[index]) + 1
+    except OSError as exc:  # a full disk: the chunk stays unmarked (recomputed on resume), zarr removed its partial file
+        raise write_error(path, exc) from None
 
 
 def open_atlas(store, verify: bool = True):

@@ -227,14 +227,19 @@ def grid_memory_problems(n_points: int, bytes_per_point: float, what: str) -> li
 
 # ------------------------------------------------------------------ outputs
 def _writable_problems(target: Path, option: str, shown: Path) -> list[str]:
-    """``target`` (a folder, maybe not yet there) can be created and written: its nearest existing ancestor is a writable folder."""
+    """``target`` (a folder, maybe not yet there) can be created and written: its nearest existing ancestor is a writable folder.
+
+    Checked by writing (and removing) a small probe file there, so a read-only file system or a full disk is
+    found before any work: OutputError naming the folder and the errno (exit 1).
+    """
     folder = target.resolve()
     while not folder.exists() and folder != folder.parent:
         folder = folder.parent
     if not folder.is_dir():
         return [f"{option} {shown}: cannot write: {folder} is not a folder"]
-    if not os.access(folder, os.W_OK | os.X_OK):
-        return [f"{option} {shown}: cannot write: folder {folder} is not writable"]
+    from semifoot_gen.reporting.outputs import probe_writable
+
+    probe_writable(folder)
     return []
 
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
+import errno
 import io
 import json
 import math
@@ -37,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.errors import InputError, OutputError
+from semifoot_gen.reporting import checksums
 
 ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
 _UMASK = None
@@ -53,8 +55,9 @@ def _file_mode() -> int:
     return 0o666 & ~_UMASK
 
 
-def _write_error(path: Path, exc: OSError) -> OutputError:
-    err = OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}", str(path))
+def write_error(path: Path, exc: OSError) -> OutputError:
+    code = f" ({errno.errorcode.get(exc.errno, 'errno')} {exc.errno})" if exc.errno else ""
+    err = OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}{code}", str(path))
     err.__cause__ = exc
     return err
 
@@ -70,6 +73,26 @@ def _fsync_dir(folder: Path) -> None:
         pass
     finally:
         os.close(fd)
+
+
+PROBE_BYTES = 64 * 1024  # written and removed before long work: a disk without this much room fails at once
+
+
+def probe_writable(folder) -> None:
+    """Write, fsync and remove a PROBE_BYTES temporary file in ``folder``; OutputError (path, errno) if that fails."""
+    folder, tmp = Path(folder), None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".semifoot-probe.", dir=folder)
+        with os.fdopen(fd, "wb") as f:
+            f.write(b"\0" * PROBE_BYTES)
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as exc:
+        raise write_error(folder, exc) from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
 
 
 @contextlib.contextmanager
@@ -88,7 +111,7 @@ def atomic_path(path):
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
         os.close(fd)
     except OSError as exc:
-        raise _write_error(path, exc) from exc
+        raise write_error(path, exc) from exc
     tmp = Path(tmp)
     try:
         yield tmp
@@ -98,7 +121,7 @@ def atomic_path(path):
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        raise _write_error(path, exc) from exc
+        raise write_error(path, exc) from exc
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -241,17 +264,23 @@ def save_npz(path, arrays: dict, meta: dict) -> Path:
     Read back with ``np.load(path)``; :func:`load_provenance` gives the record.
     """
     path = Path(path)
-    members = dict(arrays)
-    members["provenance"] = np.array(dumps(complete(meta)))
+    blobs = {name: _npy(arr) for name, arr in arrays.items()}
+    meta = {**complete(meta), "checksums": {"algorithm": checksums.ALGORITHM,
+                                           "members": {k: checksums.sha256(b) for k, b in blobs.items()}}}
+    blobs["provenance"] = _npy(np.array(dumps(meta)))
     with atomic_write(path, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name in sorted(members):
-            buf = io.BytesIO()
-            np.lib.format.write_array(buf, np.asanyarray(members[name]), allow_pickle=False)
+        for name in sorted(blobs):
             info = zipfile.ZipInfo(name + ".npy", date_time=ZIP_EPOCH)
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
-            zf.writestr(info, buf.getvalue())
+            zf.writestr(info, blobs[name])
     return path
+
+
+def _npy(arr) -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, np.asanyarray(arr), allow_pickle=False)
+    return buf.getvalue()
 
 
 def save_csv(path, columns: dict, meta: dict) -> Path:
@@ -261,18 +290,20 @@ def save_csv(path, columns: dict, meta: dict) -> Path:
     cols = [np.asarray(columns[n]).reshape(-1) for n in names]
     if len({c.size for c in cols}) > 1:
         raise InputError(f"save_csv: columns {names} have different lengths {[c.size for c in cols]}")
+    body = [",".join(names) + "\n"] + [",".join(repr(float(v)) for v in row) + "\n" for row in zip(*cols)]
+    meta = {**complete(meta), "checksum": f"{checksums.ALGORITHM}:{checksums.sha256(''.join(body).encode())}"}
     with atomic_write(path) as f:
-        for k, v in sorted(complete(meta).items()):
+        for k, v in sorted(meta.items()):
             f.write(f"# {k}: {json.dumps(jsonable(v), sort_keys=True)}\n")
-        f.write(",".join(names) + "\n")
-        for row in zip(*cols):
-            f.write(",".join(repr(float(v)) for v in row) + "\n")
+        f.writelines(body)
     return path
 
 
 def save_json(path, data, meta: dict) -> Path:
     """``{"data": data, "provenance": meta}`` as sorted, indented JSON, atomically."""
-    return save_text(path, dumps({"data": data, "provenance": complete(meta)}))
+    doc = jsonable({"data": data, "provenance": complete(meta)})
+    doc["provenance"]["checksum"] = checksums.json_digest(doc)
+    return save_text(path, dumps(doc))
 
 
 def save_text(path, text: str) -> Path:
@@ -281,6 +312,11 @@ def save_text(path, text: str) -> Path:
     with atomic_write(path) as f:
         f.write(text)
     return path
+
+
+def write_record(folder, files=None) -> Path:
+    """The folder's completion record ``SHA256SUMS`` (checksums.py), written last, atomically."""
+    return save_text(Path(folder) / checksums.RECORD, checksums.record_text(folder, files))
 
 
 # ------------------------------------------------------------------ loaders
@@ -292,27 +328,50 @@ def load_provenance(path) -> dict:
         return load_csv_meta(path)
     if suffix == ".json":
         return load_json(path)[1]
+    meta = checksums.verify_npz(path)
+    if meta is None:
+        raise InputError(f"{path} has no provenance member (not written by semifoot_gen.reporting.outputs)")
+    return meta
+
+
+def load_npz(path) -> tuple:
+    """``(arrays, provenance)`` of an .npz written by :func:`save_npz`, every member verified against its checksum.
+
+    IntegrityError (an InputError) naming the file and member if any does not verify.
+    """
+    meta = checksums.verify_npz(path)
     with np.load(path, allow_pickle=False) as f:
-        if "provenance" not in f.files:
-            raise InputError(f"{path} has no provenance member (not written by semifoot_gen.reporting.outputs)")
-        return json.loads(str(f["provenance"]))
+        arrays = {k: f[k] for k in f.files if k != "provenance"}
+    return arrays, meta
 
 
 def load_csv_meta(path) -> dict:
-    """The ``# key: json`` header of a CSV written by :func:`save_csv`."""
-    meta = {}
+    """The ``# key: json`` header of a CSV written by :func:`save_csv`, the lines below checked against its checksum."""
+    meta, body = {}, []
     with open(path, encoding="utf-8") as f:
         for line in f:
-            if not line.startswith("# "):
-                break
+            if body or not line.startswith("# "):
+                body.append(line)
+                continue
             key, _, val = line[2:].rstrip("\n").partition(": ")
-            meta[key] = json.loads(val)
+            try:
+                meta[key] = json.loads(val)
+            except ValueError:
+                raise checksums.IntegrityError(f"{path} does not verify: header line {key!r} is not JSON") from None
+    want = meta.get("checksum")
+    if want is not None and want != f"{checksums.ALGORITHM}:{checksums.sha256(''.join(body).encode())}":
+        raise checksums.IntegrityError(f"{path} does not verify: its rows do not match the checksum in its header; it "
+                                       "was damaged (truncated or edited) after it was written: rerun the command")
     return meta
 
 
 def load_json(path) -> tuple:
     """``(data, provenance)`` of a file written by :func:`save_json`."""
-    doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    if not (isinstance(doc, dict) and "provenance" in doc):
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except ValueError as exc:
+        raise checksums.IntegrityError(f"{path} does not verify: not valid JSON ({exc}); truncated or edited?") from None
+    if not (isinstance(doc, dict) and isinstance(doc.get("provenance"), dict)):
         raise InputError(f"{path} has no provenance record (not written by semifoot_gen.reporting.outputs.save_json)")
+    checksums.verify_json(path, doc)
     return doc.get("data"), doc["provenance"]
