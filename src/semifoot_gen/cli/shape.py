@@ -102,24 +102,27 @@ def cmd_optimise_foot(args) -> int:
     except (CLIError, ParameterError) as exc:
         problems.append(str(exc))
     A.fail_if(problems)
-    try:
-        opt = optimise_foot(OBJ_NAMES[args.objective], params, bounds, alpha=args.alpha, phi=args.phi,
-                            maxiter=args.maxiter, popsize=args.popsize, seed=args.seed)
-    except InputError as exc:
-        raise CLIError(str(exc)) from None
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    report = {"objective": opt.objective, "optimum": opt.x, "value": opt.value, "paper_value": opt.paper_value,
-              "n_evaluations": opt.n_evaluations, "failures": [[s, r] for s, r in opt.failures],
-              "settings": opt.settings, "bounds": {k: list(v) for k, v in bounds.items()}}
-    meta = outputs.provenance(params, kind="optimise_foot")
-    path = outputs.save_json(out / "optimum.json", report, meta)
-    figs = model_named(args.model).capability("foot_shape").plot([("paper (e = 0, rho0 = R)", opt.paper_params), (f"optimal ({opt.objective})", opt.params)],
-                      out / "optimal_sole", title=f"{opt.objective}: {opt.value:.6g} vs paper {opt.paper_value:.6g}")
-    if not args.quiet:
-        shape = ", ".join(f"{k}={v:.6g}" for k, v in opt.x.items())
-        print(f"optimise-foot {opt.objective}: optimum {shape}: {opt.value:.6g} (paper's foot {opt.paper_value:.6g}); "
-              f"{opt.n_evaluations} evaluations, {len(opt.failures)} failed gaits; wrote {path}, {figs[0]}")
+    from semifoot_gen._locks import output_folder
+
+    with output_folder(args.out):  # one writer per folder, the completion record last
+        try:
+            opt = optimise_foot(OBJ_NAMES[args.objective], params, bounds, alpha=args.alpha, phi=args.phi,
+                                maxiter=args.maxiter, popsize=args.popsize, seed=args.seed)
+        except InputError as exc:
+            raise CLIError(str(exc)) from None
+        out = Path(args.out)
+        report = {"objective": opt.objective, "optimum": opt.x, "value": opt.value, "paper_value": opt.paper_value,
+                  "n_evaluations": opt.n_evaluations, "failures": [[s, r] for s, r in opt.failures],
+                  "settings": opt.settings, "bounds": {k: list(v) for k, v in bounds.items()}}
+        meta = outputs.provenance(params, kind="optimise_foot")
+        path = outputs.save_json(out / "optimum.json", report, meta)
+        figs = model_named(args.model).capability("foot_shape").plot([("paper (e = 0, rho0 = R)", opt.paper_params), (f"optimal ({opt.objective})", opt.params)],
+                              out / "optimal_sole", title=f"{opt.objective}: {opt.value:.6g} vs paper {opt.paper_value:.6g}")
+        if not args.quiet:
+            shape = ", ".join(f"{k}={v:.6g}" for k, v in opt.x.items())
+            print(f"optimise-foot {opt.objective}: optimum {shape}: {opt.value:.6g} (paper's foot {opt.paper_value:.6g}); "
+                  f"{opt.n_evaluations} evaluations, {len(opt.failures)} failed gaits; wrote {path}, {figs[0]}")
+        outputs.write_record(args.out)
     return A.EXIT_OK if math.isfinite(opt.value) else A.EXIT_FAILED
 
 

@@ -127,7 +127,14 @@ def _one_pool(todo, workers, bar, results, errors, run):
 
 
 def _stop_pool(pool) -> None:
-    """Cancel what has not started and terminate the worker processes (no waiting for running tasks)."""
+    """Cancel what has not started and kill the worker processes (no waiting for running tasks).
+
+    The processes are taken before ``shutdown``, which forgets them; a worker left running would keep the
+    pool's manager thread, and so the interpreter's exit, waiting for its task.
+    """
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
-        proc.terminate()
+    for proc in procs:
+        proc.kill()
+    for proc in procs:
+        proc.join(timeout=1.0)
