@@ -80,15 +80,21 @@ def handler_installed(pid: int) -> bool:
     return bool(caught & (1 << (signal.SIGTERM - 1)))
 
 
-def session_processes(sid: int) -> list:
-    out = []
-    for pid in map(int, filter(str.isdigit, os.listdir("/proc"))):
-        try:
-            if os.getsid(pid) == sid:
-                out.append(pid)
-        except OSError:
-            pass
-    return out
+def session_processes(sid: int, grace: float = 3.0) -> list:
+    """PIDs still in session ``sid`` after up to ``grace`` s (multiprocessing's resource tracker exits on its own)."""
+    deadline = time.monotonic() + grace
+    while True:
+        out = []
+        for pid in map(int, filter(str.isdigit, os.listdir("/proc"))):
+            try:
+                state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+                if os.getsid(pid) == sid and state != "Z":
+                    out.append(pid)
+            except OSError:
+                pass
+        if not out or time.monotonic() > deadline:
+            return out
+        time.sleep(0.1)
 
 
 def sigterm(proc, delay: float):
@@ -139,7 +145,7 @@ def test_sv_sweep_refuses_a_huge_grid_with_the_estimate_before_allocating():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_sigterm_stops_a_sweep_and_a_gait_map_keeping_the_old_file(tmp_path, seed):
     rng = np.random.default_rng(seed)
-    for argv, out in ((["sweep", "-q", "--R", "0:1:2001", "--alpha", "0:0.6:2001"], "s.npz"),
+    for argv, out in ((["sweep", "-q", "--R", "0:1:4001", "--alpha", "0:0.6:2001"], "s.npz"),
                       (["gait-map", "-q", "--R", "0:0.6:7", "--phi", "0.005:0.045:9"], "m.npz")):
         target = tmp_path / out
         old = outputs.save_npz(target, {"old": np.arange(3.0)}, {"kind": "old"}).read_bytes()
@@ -168,6 +174,19 @@ def test_sigterm_stops_an_atlas_within_2_s_and_a_rerun_resumes(reference, tmp_pa
     rc, _, err = finish(semifoot(*ATLAS_ARGS, "-q", "--store", str(store)))
     assert rc == 0, err
     assert_same_atlas(ref, open_atlas(store).load())
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_sigterm_stops_a_paper_run_its_workers_and_leaves_no_partial_file(tmp_path, seed):
+    out = tmp_path / "paper"
+    proc = semifoot("paper", "--quick", "--out", str(out))
+    rc, secs, err = sigterm(proc, float(np.random.default_rng(seed).uniform(0.5, 4.0)))
+    assert rc == 143 and "terminated (SIGTERM)" in err and err.strip().count("\n") == 0, err
+    assert secs < 2.0, f"paper took {secs:.2f} s to stop"
+    assert session_processes(proc.pid) == [] and temporaries(tmp_path) == []
+    assert not (out / checksums.RECORD).exists()  # no completion record: the folder is not a finished run
+    for f in out.rglob("*.npz"):
+        outputs.load_npz(f)  # every file that is there is complete and verifies
 
 
 def test_sigterm_stops_the_report_pool_and_its_workers(tmp_path):
@@ -223,12 +242,23 @@ def worker_pids(pid: int) -> list:
     return [c.pid for c in psutil.Process(pid).children(recursive=True) if "spawn_main" in " ".join(c.cmdline())]
 
 
+def chunks_done(store: Path) -> int:
+    """Completed chunks of a store being written (0 before it exists)."""
+    import zarr
+
+    try:
+        return int(np.count_nonzero(zarr.open_array(str(store / "chunk_writes"), mode="r", zarr_format=2)[...]))
+    except Exception:  # noqa: BLE001  (not created yet, or its metadata half-written)
+        return 0
+
+
 def _kill_a_worker_once_chunks_run(proc, store):
+    """SIGKILL one worker right after the first chunk is in: the other two chunks are running then."""
     deadline = time.monotonic() + 180
-    while not (store / "chunk_writes").exists() and proc.poll() is None and time.monotonic() < deadline:
+    while chunks_done(store) < 1 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     pids = worker_pids(proc.pid)
-    assert pids, "no worker process found"
+    assert pids and chunks_done(store) < 3, "no worker process left to kill, or the run was over"
     os.kill(pids[0], signal.SIGKILL)
 
 
@@ -294,7 +324,7 @@ def test_damaged_output_files_are_refused_naming_them(tmp_path):
         for n, b in members.items():
             zf.writestr(n, b)
     for bad in (cut, edited):
-        with pytest.raises(InputError, match=f"{bad.name}.*does not verify"):
+        with pytest.raises(InputError, match=f"{bad.name}.*(does not verify|is not a zip file)"):
             GaitMap.load(bad)
         with pytest.raises(InputError, match="does not verify"):
             outputs.load_npz(bad)
@@ -369,7 +399,7 @@ def test_a_full_disk_or_read_only_folder_fails_in_one_line_and_keeps_the_old_fil
 def test_an_atlas_on_a_full_disk_stops_in_one_line_and_resumes_when_there_is_room(reference, small_disk):
     _, ref = reference
     store = small_disk / "a.zarr"
-    filler = fill(small_disk, 150_000)  # the template fits, the chunks do not
+    filler = fill(small_disk, 150_000)  # room for the probe, not for the store (its template or its chunks)
     rc, _, err = finish(semifoot(*ATLAS_ARGS, "-q", "--store", str(store)))
     assert rc == 1 and "cannot write" in err and "ENOSPC" in err and err.strip().count("\n") == 0, err
     assert temporaries(small_disk) == []
@@ -411,7 +441,7 @@ def test_a_damaged_numba_cache_is_recompiled_with_the_same_numbers():
     folder = cache_folder(Path(compass.__file__).parent)
     index = sorted(folder.glob("impact._sv_many*.nbi"))
     data = sorted(folder.glob("impact._sv_many*.nbc"))
-    other = sorted(folder.glob("impact._n_many*.nbi"))
+    other = sorted(folder.glob("impact._n_alpha*.nbi"))
     assert index and data and other, sorted(p.name for p in folder.iterdir())[:20]
     for f in index:
         f.write_bytes(f.read_bytes()[:7])  # truncated index

@@ -138,6 +138,9 @@ def _temporary_cache() -> str:
     config.CACHE_DIR = tmp
     os.environ["NUMBA_CACHE_DIR"] = tmp  # worker processes compile into the same folder
     atexit.register(shutil.rmtree, tmp, True)
+    from semifoot_gen import _signals
+
+    _signals.at_exit_now(lambda: shutil.rmtree(tmp, True))
     warnings.warn(
         "no writable folder for numba's cache (the package folder, NUMBA_CACHE_DIR and the user cache are read-only "
         f"or unset): compiled code is kept in {tmp} for this process only, so every run compiles again; "

@@ -8,7 +8,8 @@ through the same cleanup as Ctrl-C: ``finally`` blocks remove temporary
 files (reporting/outputs.py: atomic_path), stop worker processes
 (reporting/tasks.py, atlases/engine.py) and leave every finished file or
 chunk as it is.  Later SIGTERMs during the cleanup are ignored, so the
-cleanup itself is never cut short.  Long loops may poll :func:`stopping`
+cleanup itself is never cut short; then the process leaves at once
+(:func:`exit_now`, without the interpreter's slow teardown).  Long loops may poll :func:`stopping`
 (e.g. not to restart a worker pool that died because the whole process
 group was terminated).
 """
@@ -16,12 +17,15 @@ group was terminated).
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
+import sys
 import threading
 
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, the shell's code for "killed by SIGTERM"
 
 _stop = threading.Event()
+_AT_EXIT = []  # cleanups exit_now runs (the interpreter's atexit handlers are skipped)
 
 
 class Terminated(KeyboardInterrupt):
@@ -58,3 +62,23 @@ def terminate_as_interrupt():
     finally:
         signal.signal(signal.SIGTERM, old)
         _stop.clear()
+
+
+def at_exit_now(fn) -> None:
+    """Register ``fn()`` to run in :func:`exit_now` (e.g. removing a temporary folder registered with atexit too)."""
+    _AT_EXIT.append(fn)
+
+
+def exit_now(code: int = EXIT_TERMINATED) -> None:
+    """Flush, run the :func:`at_exit_now` cleanups and leave at once with ``code``.
+
+    After SIGTERM the command has already cleaned up (files, workers); the interpreter's own teardown of
+    Dask's and numba's threads would add about a second on a loaded machine, past the promised 2 s.
+    """
+    for fn in _AT_EXIT:
+        with contextlib.suppress(Exception):
+            fn()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)

@@ -103,7 +103,7 @@ def _report(prefix: str, exc: BaseException, debug: bool, argv: list) -> int:
             sys.unraisablehook = lambda unraisable: None
         return _signals.EXIT_TERMINATED if isinstance(exc, _signals.Terminated) else A.EXIT_INTERRUPTED
     if isinstance(exc, WorkerError):
-        print(f"{prefix}: failed: {_one_line(exc)}; rerun to resume", file=sys.stderr)
+        print(f"{prefix}: failed: {_one_line(exc)}", file=sys.stderr)
         return A.EXIT_FAILED
     if isinstance(exc, OutputError):  # a full disk or a read-only folder: the run failed, the input was fine
         print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
@@ -150,7 +150,10 @@ def main(argv=None) -> int:
     except SystemExit:
         raise
     except BaseException as exc:  # noqa: BLE001  (classified and reported in one line)
-        return _report(prefix, exc, debug, argv)
+        code = _report(prefix, exc, debug, argv)
+        if isinstance(exc, _signals.Terminated):
+            _signals.exit_now(code)
+        return code
 
 
 if __name__ == "__main__":

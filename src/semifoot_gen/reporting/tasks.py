@@ -92,9 +92,10 @@ def _run_pool(tasks, workers, bar, results, errors) -> None:
         if _signals.stopping():
             raise KeyboardInterrupt
         if restart == MAX_POOL_RESTARTS:
-            raise WorkerError(f"worker processes died {restart + 1} times ({dead}); unfinished tasks: {', '.join(left)}")
+            raise WorkerError(f"worker processes died {restart + 1} times ({dead}); unfinished tasks: "
+                              f"{', '.join(map(str, left))}; rerun")
         print(f"tasks: a worker process died ({dead}); restarting the pool for the {len(left)} unfinished tasks "
-              f"({', '.join(left)})", file=sys.stderr, flush=True)
+              f"({', '.join(map(str, left))})", file=sys.stderr, flush=True)
 
 
 def _one_pool(todo, workers, bar, results, errors, run):
