@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from semifoot_gen import _checks
+from semifoot_gen.analysis import periodic_gait as PG
 from semifoot_gen.analysis import search as S
 from semifoot_gen.analysis.engine import MAX_STEPS_PER_PHASE, prepare
 from semifoot_gen.analysis.gait_result import Gait, failed_gait  # noqa: F401  (public here)
@@ -221,8 +222,14 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
               t_max: float = 10.0, h_max: float = 0.05, settle_steps: int = 20, jacobian: str | None = None,
               halvings: int = 11, max_steps: int = MAX_STEPS_PER_PHASE, search: str = "full",
               point_timeout: float | None = None, stop=None, sensitivities=False, prefer: str = "stable",
-              **model_options) -> Gait:
-    """The period-1 gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
+              period: int = 1, **model_options) -> Gait:
+    """The period-``period`` gait of ``params`` (any registered model) under ``controller`` (Passive or UVPDW).
+
+    ``period`` n > 1: Newton on P^n(x) = x with the chain of exact step
+    Jacobians (analysis/periodic.py); the result carries the n states, the
+    per-step periods, lengths and losses and the multipliers of P^n, and
+    without a guess the search of analysis/periodic_gait.py (from the flip
+    eigenvector, then by walking) replaces the one below.
 
     ``guess``: a post-impact state, a section point or a :class:`Gait`
     (continuation).  Without one, the search of analysis/search.py:
@@ -264,7 +271,14 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
                              prefer=prefer, **kw)
     kw.update(deadline=slv.deadline, stop=stop)  # every solver of the search shares the point's deadline
     names = _sensitivity_names(sensitivities)
+    n = check_period(period)
+    if n != 1 and names is not False:
+        raise InputError("sensitivities are computed for period-1 gaits only; use period=1 or sensitivities=False")
     try:
+        if n != 1:
+            start = None if guess is None else section_point(slv, guess)
+            return PG.solve_n(slv, start, n) if guess is not None else PG.search_n(
+                slv, n, lambda: S.default_search(slv, int(settle_steps), search, kw, solver, prefer == "stable"))
         if guess is not None:
             g = slv.solve(section_point(slv, guess), "guess")
         else:
@@ -274,9 +288,17 @@ def find_gait(params, controller, guess=None, *, impact_params=None, tol: float 
         return g
     except PointTimeout:
         if stop is not None and stop.is_set():
-            return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "stopped", "the search was stopped")
+            return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "stopped", "the search was stopped",
+                               n_steps=n)
         return failed_gait(slv.model, np.full(slv.model.n_state, np.nan), "timeout",
-                           f"no gait within point_timeout={point_timeout} s (the search was stopped)")
+                           f"no gait within point_timeout={point_timeout} s (the search was stopped)", n_steps=n)
+
+
+def check_period(period) -> int:
+    """period as an int in [1, 1024], or InputError."""
+    if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or not 1 <= period <= 1024:
+        raise InputError(f"period={period!r} must be an integer number of steps in [1, 1024]")
+    return int(period)
 
 
 def _sensitivity_names(value):

@@ -1,4 +1,4 @@
-"""The result of a gait search: :class:`Gait` (a period-1 gait, or why there is none)."""
+"""The result of a gait search: :class:`Gait` (a period-n gait, n = 1 by default, or why there is none)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,13 @@ import numpy as np
 
 @dataclasses.dataclass(frozen=True)
 class Gait:
-    """A period-1 gait (or a failed search: ``converged`` False and ``reason``).
+    """A period-n gait (n = ``n_steps``, 1 by default; or a failed search: ``converged`` False and ``reason``).
+
+    For n > 1 the scalar step quantities (period, step_length, energy_loss,
+    heel_strike_loss, knee_strike_loss, com_advance, energy_input) are the
+    means over the n steps of the cycle (so speed = step_length / period is
+    the cycle's mean speed), alpha, pre_impact and loss_fraction belong to
+    the first step, and multipliers, jacobian and residual to the n-step map P^n.
 
     state          post-impact full state of the model (rad, rad/s), e.g. [theta1, theta2, dtheta1, dtheta2]
     period         step period [s]
@@ -36,6 +42,11 @@ class Gait:
     found_by       how the search found it ("guess", "newton from guess 2", "continuation from ...")
     sensitivities  d(state, period, step length, speed, losses, max |multiplier|)/d(parameter)
                    (analysis/sensitivity.py) when find_gait was asked for them, else None
+    n_steps        the gait's least period in steps (1: a period-1 gait; P^n(x) = x, P^k(x) != x for k < n)
+    states         (n, n_state) the post-impact full states of the cycle, states[0] == state (state[None] for n = 1)
+    periods        (n,) the period of each step [s]
+    step_lengths   (n,) the length of each step [m]
+    losses         (n,) |Delta E| of every impact of each step [J]
     """
 
     state: np.ndarray
@@ -61,6 +72,19 @@ class Gait:
     model: str = ""
     found_by: str = ""
     sensitivities: object = None  # analysis/sensitivity.py: Sensitivities, when find_gait(sensitivities=...) asked
+    n_steps: int = 1
+    states: np.ndarray = None
+    periods: np.ndarray = None
+    step_lengths: np.ndarray = None
+    losses: np.ndarray = None
+
+    def __post_init__(self):
+        # a period-1 gait built field by field gets its one-step cycle arrays
+        if self.states is None:
+            object.__setattr__(self, "states", np.asarray(self.state, float)[None].copy())
+        for name, one in (("periods", self.period), ("step_lengths", self.step_length), ("losses", self.energy_loss)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(self.n_steps, float(one)))
 
     @property
     def stable(self) -> bool:
@@ -71,7 +95,8 @@ class Gait:
         return float(np.max(np.abs(self.multipliers))) if self.converged else math.nan
 
 
-def failed_gait(model, state, status, reason, residual=math.inf, iterations=0) -> Gait:
+def failed_gait(model, state, status, reason, residual=math.inf, iterations=0, n_steps=1) -> Gait:
     nan = math.nan
     return Gait(np.asarray(state, float), nan, nan, nan, nan, nan, np.full(model.n_section, np.nan + 0j),
-                float(residual), False, status, reason=reason, iterations=int(iterations), model=model.name)
+                float(residual), False, status, reason=reason, iterations=int(iterations), model=model.name,
+                n_steps=int(n_steps))
