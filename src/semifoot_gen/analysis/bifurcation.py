@@ -151,7 +151,7 @@ def _event(fam, kind, u, A, acc, find_kw, turns):
                                                                                       + (np.abs(w.imag) < 1e-9)))
     g = find_gait(P, C, s.full(u[:d]), period=n, **find_kw)
     return Event(kind, float(u[-1]), fam.name, n, g, mult, np.real_if_close(V[:, i]), complex(w[i]), float(acc),
-                 bool(turns))
+                 bool(turns), P, C)
 
 
 def bifurcations(params, controller, name: str, values, *, period: int = 1, guess=None, max_points: int = 2000,

@@ -25,6 +25,7 @@ class Event:
     critical     the critical multiplier itself (-1, +1 or e^{+-i omega} to the refinement's accuracy)
     accuracy     the parameter's last move in the refinement (its error bound in practice)
     turns        the branch turns back in the parameter there (a fold proper, not a branch point)
+    params, controller  the parameters and controller at ``value``
     """
 
     kind: str
@@ -37,6 +38,8 @@ class Event:
     critical: complex
     accuracy: float
     turns: bool = False
+    params: object = None
+    controller: object = None
 
     def as_dict(self) -> dict:
         return dict(kind=self.kind, value=self.value, parameter=self.parameter, period=self.period,
