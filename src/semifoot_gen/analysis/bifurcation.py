@@ -102,6 +102,15 @@ def correct(fam, u_pred, t, max_iter=10):
     return None
 
 
+def _land(fam, u, t, bound):
+    """(u, J, A) of the branch point at the parameter ``bound`` (the last point), or None."""
+    if abs(t[-1]) < 1e-12 or abs(bound - u[-1]) < 1e-14:
+        return None
+    e = np.zeros_like(t)
+    e[-1] = 1.0
+    return correct(fam, u + (bound - u[-1]) / t[-1] * t, e)
+
+
 def _refine(fam, ua, ub, psi_a, psi_b, which, max_iter=60):
     """(u, A, accuracy): the zero of test function ``which`` between branch points ua and ub (Illinois)."""
     chord = ub - ua
@@ -203,6 +212,11 @@ def bifurcations(params, controller, name: str, values, *, period: int = 1, gues
         u_new, J, A = got
         if not lo - 1e-12 <= u_new[-1] <= hi + 1e-12:
             ended = "end"
+            last = _land(fam, u, t, hi if u_new[-1] > hi else lo)
+            if last is not None:
+                us.append(last[0])
+                As.append(last[2])
+                ts.append(_tangent(last[1], t))
             break
         t_new = _tangent(J, t)
         if abs(u_new[-1] - u[-1]) > 1.5 * h or t_new @ t < 0.9:

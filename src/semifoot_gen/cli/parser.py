@@ -108,4 +108,7 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
 
     cli_atlas.register(sub)
     cli_shape.register(sub)
+    from semifoot_gen.cli import bifurcation as cli_bifurcation  # `semifoot bifurcation`
+
+    cli_bifurcation.register(sub)
     return ap
