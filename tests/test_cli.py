@@ -288,3 +288,30 @@ def test_fuzz_cli_subprocess(fuzz_dir, data):
     argv = data.draw(argv_lists(fuzz_dir))
     r = subprocess.run([sys.executable, "-m", "semifoot_gen.cli", *argv], capture_output=True, text=True, timeout=120)
     _check_outcome(r.returncode, r.stderr, argv)
+
+
+def test_bifurcation_writes_branch_events_and_figure(tmp_path, capsys):
+    """The simplest walker's first flip (Garcia et al. 1998: gamma ~ 0.0151) in the JSON, with provenance."""
+    f = tmp_path / "b.json"
+    rc, out, err = run(capsys, "bifurcation", "--model", "simplest", "--axis", "gamma=0.0145:0.0155:3", "--out", str(f))
+    assert rc == 0, err
+    data, meta = outputs.load_json(f)
+    assert meta["kind"] == "bifurcation" and meta["swept"] == ["gamma"] and meta["params"]["gamma"] is None
+    assert meta["grid"]["gamma"] == [0.0145, 0.015, 0.0155] and meta["options"]["period"] == 1
+    (br,) = data["branches"]
+    assert br["period"] == 1 and br["ended"] == "end" and abs(br["values"][-1] - 0.0155) < 1e-12
+    (ev,) = br["events"]
+    assert ev["kind"] == "flip" and abs(ev["value"] - 0.0151) < 5e-5 and abs(ev["critical"][0] + 1) < 1e-9
+    assert (tmp_path / "b.png").exists() and (tmp_path / "b.pdf").exists() and "flip at gamma=0.0150" in out
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--axis", "slope=0:1:3"], "unknown continuation parameter 'slope'"),
+    (["--axis", "gamma=0.01:0.02:1"], "at least two values"),
+    (["--axis", "gamma=0.01:0.02:3", "--period", "0"], "--period 0"),
+    (["--axis", "gamma"], "expected NAME=RANGE"),
+])
+def test_bifurcation_bad_input_one_line_exit_2(tmp_path, capsys, argv, needle):
+    rc, out, err = run(capsys, "bifurcation", "--model", "simplest", *argv, "--out", str(tmp_path / "b.json"))
+    assert rc == 2, err
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err

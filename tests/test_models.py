@@ -315,3 +315,31 @@ def test_cli_optimise_foot_takes_the_model(model, tmp_path, capsys):
 
     rec, _ = outputs.load_json(tmp_path / "o" / "optimum.json")
     assert set(rec["optimum"]) == {"e"} and math.isfinite(rec["value"]) and math.isfinite(rec["paper_value"])
+
+
+def test_period_two_map_of_the_gait_and_its_branch(case, tmp_path, capsys):
+    """At a period-1 gait the 2-step map's multipliers are the squares of the step map's (the chain of exact step
+    Jacobians against the period-1 solver's own); Newton on P^2 from it is refused as a period-1 orbit; a short
+    branch in the slope axis runs through `semifoot bifurcation` and starts at that gait."""
+    from semifoot_gen.analysis import periodic as PO
+    from semifoot_gen.analysis.gait import section_point, solver
+    from semifoot_gen.cli import main as cli
+
+    model, params, ctrl, g = case
+    slv = solver(params, ctrl)
+    st, xs, A, _ = PO.chain(slv, section_point(slv, g), 2)
+    assert st == 0 and np.max(np.abs(xs[2] - xs[0])) < 1e-9
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(A)), np.sort_complex(g.multipliers ** 2), atol=1e-8)
+    g2 = sg.find_gait(params, ctrl, g, period=2)
+    assert not g2.converged and g2.status == "period_1", g2.reason
+    name, v = slope_axis(params, ctrl)
+    f = tmp_path / "b.json"
+    phi = ["--phi", f"{v}"] if ctrl.name == "uvpdw" else []
+    rc = cli.main(["bifurcation", "--model", model.name, *_set_flags(params), *phi, "--axis", f"{name}={v}:{v * 1.02}:2", "-q",
+                   "--out", str(f)])
+    assert rc == 0, capsys.readouterr().err
+    from semifoot_gen.reporting import outputs
+
+    data, _ = outputs.load_json(f)
+    br = data["branches"][0]
+    assert abs(br["values"][0] - v) < 1e-12 and np.allclose(br["points"][0], section_point(slv, g), atol=1e-9)

@@ -102,7 +102,8 @@ def branch_problems(params, controller, name, values, max_points, ds_max, ds_min
         out.append(f"the parameter must be a field name (str); got {name!r}")
     else:
         try:
-            set_parameter(params, controller, name, 0.0 if name not in params.as_dict() else getattr(params, name))
+            now = {**params.as_dict(), **{f.name: getattr(controller, f.name) for f in dataclasses.fields(controller)}}
+            set_parameter(params, controller, name, now.get(name, 0.0))
         except InputError as exc:
             out.append(str(exc))
     vals = None
