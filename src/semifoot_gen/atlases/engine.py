@@ -82,13 +82,13 @@ def describe(client) -> str:
     return f"{n} worker{'s' if n != 1 else ''} at {info.get('address', '?')}; {dash}"
 
 
-def warm_workers(client, spec: AtlasSpec) -> dict:
-    """Run points.warm once on every worker (in its task thread); the model's array sizes."""
+def warm_workers(client, spec: AtlasSpec, worker=points) -> dict:
+    """Run ``worker.warm`` (default points.warm) once on every worker (in its task thread); the model's array sizes."""
     addrs = sorted(client.scheduler_info().get("workers", {}))
     if not addrs:
         client.wait_for_workers(1, timeout=120)
         addrs = sorted(client.scheduler_info()["workers"])
-    futs = [client.submit(points.warm, spec, workers=[a], allow_other_workers=False, pure=False, key=f"atlas-warm-{a}")
+    futs = [client.submit(worker.warm, spec, workers=[a], allow_other_workers=False, pure=False, key=f"atlas-warm-{a}")
             for a in addrs]
     try:
         results = client.gather(futs)
@@ -98,24 +98,25 @@ def warm_workers(client, spec: AtlasSpec) -> dict:
             "seconds": max(r["seconds"] for r in results), "workers": len(addrs)}
 
 
-def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int) -> int:
-    """Compute the chunks ``todo`` on the cluster and write each as it arrives; returns the points computed."""
+def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int, worker=points) -> int:
+    """Compute the chunks ``todo`` (``worker.run_chunk``) on the cluster and write each as it arrives; the points computed."""
     from dask.distributed import as_completed
     from tqdm import tqdm
 
-    sizes = store.sizes_of(group)
+    sizes = getattr(worker, "sizes_of", store.sizes_of)(group)
     arrays = store.open_arrays(group)
-    futs = [client.submit(points.run_chunk, spec, idx, sizes, pure=False, key=f"atlas-chunk-{'-'.join(map(str, idx))}")
+    label = getattr(worker, "LABEL", "atlas")
+    futs = [client.submit(worker.run_chunk, spec, idx, sizes, pure=False, key=f"{label}-chunk-{'-'.join(map(str, idx))}")
             for idx in todo]
     computed = 0
     try:
-        with tqdm(total=spec.size, initial=done_points, desc="atlas", unit="pt", disable=None if progress else True,
+        with tqdm(total=spec.size, initial=done_points, desc=label, unit="pt", disable=None if progress else True,
                   smoothing=0.1, dynamic_ncols=True) as bar:
             for fut in as_completed(futs):
                 try:
                     res = fut.result()
                 except Exception as exc:  # noqa: BLE001  (not a point failure: the chunk code itself)
-                    raise RuntimeError(f"atlas chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
+                    raise RuntimeError(f"{label} chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
                 store.write_chunk(arrays, spec, res["index"], res["arrays"])
                 computed += res["points"]
                 bar.update(res["points"])
@@ -124,8 +125,15 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
     return computed
 
 
-def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, progress=True, attrs=None) -> dict:
-    """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds)."""
+def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, progress=True, attrs=None,
+        worker=points) -> dict:
+    """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds).
+
+    ``worker``: the module that computes a chunk where it runs (default points, the gait atlas): its
+    ``warm(spec)``, ``run_chunk(spec, index, sizes)``, ``template`` (the store's layout, store.create) and
+    ``attributes(spec)``; another kind of store (the orbit diagram) brings its own.
+    """
+    label = getattr(worker, "LABEL", "atlas")
     stored = store.read_fingerprint(path)
     if stored is not None:
         store.refuse_if_different(path, stored, spec)
@@ -135,20 +143,21 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
     client, cleanup = connect(client, scheduler, workers)
     try:
         if progress:
-            print(f"atlas: {describe(client)}", file=sys.stderr, flush=True)
-        sizes = warm_workers(client, spec)
+            print(f"{label}: {describe(client)}", file=sys.stderr, flush=True)
+        sizes = warm_workers(client, spec, worker)
         if stored is None:
-            store.create(path, spec, sizes, attrs if attrs is not None else attributes(spec))
+            attrs = attrs if attrs is not None else getattr(worker, "attributes", attributes)(spec)
+            store.create(path, spec, sizes, attrs, getattr(worker, "template", None))
         group = store.open_group(path)
         with store.lock(path):
             todo = store.pending(group, spec)
             already = len(spec.chunks()) - len(todo)
             if progress and already:
-                print(f"atlas: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
+                print(f"{label}: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
                       file=sys.stderr, flush=True)
             t0 = time.perf_counter()
             done_points = spec.size - sum(_points(spec, idx) for idx in todo)
-            n = run_chunks(client, spec, group, todo, progress, done_points)
+            n = run_chunks(client, spec, group, todo, progress, done_points, worker)
             return {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
                     "warm_seconds": sizes["seconds"]}
     finally:

@@ -103,10 +103,13 @@ def _template(spec: AtlasSpec, sizes: dict, attrs: dict):
     return ds, encoding
 
 
-def create(path: Path, spec: AtlasSpec, sizes: dict, attrs: dict) -> None:
-    """Write the empty store (metadata and coordinates only) atomically: into a temporary sibling, then rename."""
+def create(path: Path, spec: AtlasSpec, sizes: dict, attrs: dict, template=None) -> None:
+    """Write the empty store (metadata and coordinates only) atomically: into a temporary sibling, then rename.
+
+    ``template``: (spec, sizes, attrs) -> (Dataset, encoding) of another kind of store (default the gait atlas's).
+    """
     attrs = {ATTR: canonical(spec.fingerprint()), "state_size": sizes["state"], **attrs}
-    ds, encoding = _template(spec, sizes, attrs)
+    ds, encoding = (template or _template)(spec, sizes, attrs)
     tmp = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
     try:
         ds.to_zarr(tmp, mode="w-", compute=False, consolidated=False, zarr_format=ZARR_FORMAT, encoding=encoding)
