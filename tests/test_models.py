@@ -315,3 +315,20 @@ def test_cli_optimise_foot_takes_the_model(model, tmp_path, capsys):
 
     rec, _ = outputs.load_json(tmp_path / "o" / "optimum.json")
     assert set(rec["optimum"]) == {"e"} and math.isfinite(rec["value"]) and math.isfinite(rec["paper_value"])
+
+
+def test_orbit_diagram_walks_the_stable_gait(case):
+    """orbit_diagram at the anchor: the walk started from the period-1 gait stays on Newton's gait (states and
+    periods), and the Lyapunov exponents add up to log |det DP| = sum log |mu_i| of its Floquet multipliers (the QR
+    method conserves the volume growth exactly, whatever the alignment)."""
+    model, params, ctrl, g = case
+    axis, v = slope_axis(params, ctrl)
+    ds = sg.orbit_diagram(params, ctrl, axis, [v], transient=3, keep=4, progress=False)
+    assert str(ds.status.values[0]) == "walked" and str(ds.start.values[0]) == "gait"
+    assert ds.state.shape == (1, 4, model.n_state) and ds.lyapunov.shape == (1, model.n_section)
+    np.testing.assert_allclose(ds.state.values[0], np.broadcast_to(g.state, (4, model.n_state)), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(ds.period.values[0], g.period, rtol=1e-8)
+    mu = np.abs(g.multipliers)
+    if np.all(mu > 1e-6):
+        assert float(ds.lyapunov.values[0].sum()) == pytest.approx(float(np.log(mu).sum()), abs=1e-6)
+    assert ds.max_lyapunov.values[0] == ds.lyapunov.values[0][0] and int(ds.distinct.values[0]) == 1

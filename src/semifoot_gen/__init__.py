@@ -36,6 +36,9 @@ _EXPORTS = {
     "semifoot_gen.analysis.gaitmap": ["GaitMap", "gait_map"],
     "semifoot_gen.analysis.speed": ["SpeedDecomposition", "speed_decomposition"],
     "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
+    "semifoot_gen.atlases.orbit": ["open_orbit", "orbit_diagram"],
+    "semifoot_gen.atlases.orbit_plot": ["orbit_plot"],
+    "semifoot_gen.analysis.lyapunov": ["lyapunov_spectrum"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 

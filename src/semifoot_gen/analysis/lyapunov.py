@@ -8,9 +8,11 @@ the exponents are the growth rates per step of the volumes spanned by 1, 2,
 
 On a period-n orbit they tend to (1 / n) log |mu_i| of the multipliers of
 P^n (a period-1 gait: log |mu_i| of its Floquet multipliers); the error of K
-steps is O(1 / K) (the start Q_0 = I is not yet aligned with the orbit's
-Lyapunov vectors).  An exactly zero singular direction (a model whose section
-keeps a coordinate that the impact fixes) gives -inf.
+steps is O(1 / K).  The start Q_0 = I is not aligned with the orbit's
+Lyapunov vectors, which biases the first steps (upwards for a non-normal
+J): the first ``align`` steps only turn Q and are left out of the average.
+An exactly zero singular direction (a model whose section keeps a coordinate
+that the impact fixes) gives -inf.
 """
 
 from __future__ import annotations
@@ -20,24 +22,28 @@ import numpy as np
 from semifoot_gen.errors import InputError
 
 
-def lyapunov_spectrum(jacobians) -> np.ndarray:
+def lyapunov_spectrum(jacobians, align: int = 0) -> np.ndarray:
     """The Lyapunov exponents [1/step], largest first, of the product of ``jacobians`` (K, d, d), in order.
 
-    NaN (all d) when K = 0 or a Jacobian is not finite.
+    The average runs over the last K - ``align`` steps (the first ``align`` align Q).  NaN (all d) when
+    K <= align or a Jacobian is not finite.
     """
     J = np.asarray(jacobians, float)
     if J.ndim != 3 or J.shape[1] != J.shape[2]:
         raise InputError(f"jacobians must have shape (K, d, d); got {J.shape}")
     d = J.shape[1]
-    if J.shape[0] == 0 or not np.all(np.isfinite(J)):
+    if not (isinstance(align, int) and 0 <= align):
+        raise InputError(f"align={align!r} must be an integer >= 0")
+    if J.shape[0] <= align or not np.all(np.isfinite(J)):
         return np.full(d, np.nan)
     Q = np.eye(d)
     acc = np.zeros(d)
     with np.errstate(divide="ignore"):
-        for Jk in J:
+        for k, Jk in enumerate(J):
             Q, R = np.linalg.qr(Jk @ Q)
-            acc += np.log(np.abs(np.diag(R)))
-    return np.sort(acc / J.shape[0])[::-1]
+            if k >= align:
+                acc += np.log(np.abs(np.diag(R)))
+    return np.sort(acc / (J.shape[0] - align))[::-1]
 
 
 def distinct_points(points, tol: float) -> int:

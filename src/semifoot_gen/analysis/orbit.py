@@ -65,7 +65,8 @@ class ValueOrbit:
         return self.status == "walked"
 
     def lyapunov(self) -> np.ndarray:
-        return lyapunov_spectrum(self.jacobians)
+        """The spectrum [1/step] along the kept steps, the first quarter of them aligning the QR basis."""
+        return lyapunov_spectrum(self.jacobians, align=self.jacobians.shape[0] // 4)
 
     def distinct(self, section_of, tol: float) -> int:
         """Distinct kept points (section coordinates, ``section_of`` full state -> section point) within ``tol``."""

@@ -15,13 +15,16 @@ import numbers
 
 import numpy as np
 
-from semifoot_gen.atlases.spec import AtlasSpec, _find_options, _owner, _plain, _probe, axis_values
+from semifoot_gen.atlases.spec import FIND_DEFAULTS, AtlasSpec, _find_options, _owner, _probe, axis_values
 from semifoot_gen.errors import InputError
 
 ORBIT_FORMAT = 1
 DEFAULT_CHUNK = 50  # values per chunk: one fresh start per 50 values, and enough chunks to keep the workers busy
 MAX_KEEP = 100_000
 MAX_TRANSIENT = 1_000_000
+# the atlas's options, but the start gaits by the full search: a chunk may start where the period-1 gait is
+# unstable, which walking from the guesses (search="walk") does not find
+ORBIT_FIND_DEFAULTS = {**FIND_DEFAULTS, "search": "full"}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -88,9 +91,9 @@ def make_orbit_spec(params, controller, name, values, *, transient, keep, start=
     transient = _count("transient", transient, 0, MAX_TRANSIENT)
     keep = _count("keep", keep, 1, MAX_KEEP)
     n = DEFAULT_CHUNK if chunk is None else _count("chunk", chunk, 1, 10**9)
-    spec = OrbitSpec(params, controller, (name,), (vals,), (owner,), (min(n, vals.size),),
-                     _find_options(dict(find_kw or {})), transient, keep, _start(start), _real("kick", kick, 0.0),
-                     _real("distinct_tol", distinct_tol, 0.0))
+    given = dict(find_kw or {})
+    opts = {**_find_options(given), **{k: v for k, v in ORBIT_FIND_DEFAULTS.items() if k not in given}}
+    spec = OrbitSpec(params, controller, (name,), (vals,), (owner,), (min(n, vals.size),), opts, transient, keep,
+                     _start(start), _real("kick", kick, 0.0), _real("distinct_tol", distinct_tol, 0.0))
     _probe(spec)
-    _plain(spec.find_kw)
     return spec

@@ -108,4 +108,7 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
 
     cli_atlas.register(sub)
     cli_shape.register(sub)
+    from semifoot_gen.cli import orbit as cli_orbit  # `orbit-diagram`
+
+    cli_orbit.register(sub)
     return ap
