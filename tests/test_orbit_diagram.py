@@ -57,6 +57,17 @@ def test_garcia_period_doubling_chaos_and_fall(garcia):
     assert np.isnan(lam[0.0192]) and distinct[0.0192] == 0
 
 
+def test_each_value_continues_from_the_previous_one(garcia):
+    """Value i starts where value i-1 ended: one more step (step_map_full at value i-1) from its last kept state."""
+    ds = garcia
+    starts = list(ds.start.values)
+    assert starts[0] == "gait" and starts[1:8] == ["previous"] * 7
+    for i in range(1, 8):
+        g_prev = float(ds.gamma.values[i - 1])
+        _, y = step_map_full(SimplestParams(gamma=g_prev), Passive(), ds.state.values[i - 1, -1])
+        np.testing.assert_allclose(_section(ds.start_state.values[i]), _section(y), rtol=0, atol=1e-9)
+
+
 def test_simulate_reproduces_the_kept_points(garcia):
     """At periodic values the kept states are those of a plain simulate from the recorded start state."""
     ds = garcia
