@@ -114,16 +114,16 @@ def describe(client) -> str:
     return f"{n} worker{'s' if n != 1 else ''} at {info.get('address', '?')}; {dash}"
 
 
-def warm_workers(client, spec: AtlasSpec, progress: bool = False) -> dict:
-    """Run points.warm once on every worker (in its task thread); the model's array sizes."""
+def warm_workers(client, spec: AtlasSpec, progress: bool = False, worker=points) -> dict:
+    """Run ``worker.warm`` (default points.warm) once on every worker (in its task thread); the model's array sizes."""
     addrs = sorted(client.scheduler_info().get("workers", {}))
     if not addrs:
         client.wait_for_workers(1, timeout=120)
         addrs = sorted(client.scheduler_info()["workers"])
     # other workers allowed: a worker that dies while compiling is replaced under a new address
-    futs = [client.submit(points.warm, spec, workers=[a], allow_other_workers=True, pure=False, key=f"atlas-warm-{a}")
+    futs = [client.submit(worker.warm, spec, workers=[a], allow_other_workers=True, pure=False, key=f"atlas-warm-{a}")
             for a in addrs]
-    watch = Watch("atlas", enabled=progress)
+    watch = Watch(getattr(worker, "LABEL", "atlas"), enabled=progress)
     try:
         results = [_result(f) for f in _as_they_finish(client, futs, watch, "numba compiling (or loading its cache) "
                                                        "on every worker before the first chunk")]
@@ -179,18 +179,20 @@ def _waiting(client, what: str, alive: int, n0: int) -> str:
     return text + " (a slow point is bounded by point_timeout)"
 
 
-def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int, path: Path) -> int:
-    """Compute the chunks ``todo`` on the cluster and write each as it arrives; returns the points computed."""
+def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_points: int, path: Path,
+               worker=points) -> int:
+    """Compute the chunks ``todo`` (``worker.run_chunk``) on the cluster and write each as it arrives; the points computed."""
     from tqdm import tqdm
 
-    sizes = store.sizes_of(group)
+    sizes = getattr(worker, "sizes_of", store.sizes_of)(group)
     arrays = store.open_arrays(group)
-    futs = [client.submit(points.run_chunk, spec, idx, sizes, pure=False, key=f"atlas-chunk-{'-'.join(map(str, idx))}")
+    label = getattr(worker, "LABEL", "atlas")
+    futs = [client.submit(worker.run_chunk, spec, idx, sizes, pure=False, key=f"{label}-chunk-{'-'.join(map(str, idx))}")
             for idx in todo]
     computed = 0
-    watch = Watch("atlas", enabled=progress)
+    watch = Watch(label, enabled=progress)
     try:
-        with tqdm(total=spec.size, initial=done_points, desc="atlas", unit="pt", disable=None if progress else True,
+        with tqdm(total=spec.size, initial=done_points, desc=label, unit="pt", disable=None if progress else True,
                   smoothing=0.1, dynamic_ncols=True) as bar:
             for fut in _as_they_finish(client, futs, watch, "chunks"):
                 try:
@@ -198,7 +200,7 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
                 except WorkerError:
                     raise
                 except Exception as exc:  # noqa: BLE001  (not a point failure: the chunk code itself)
-                    raise RuntimeError(f"atlas chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
+                    raise RuntimeError(f"{label} chunk {fut.key} failed on its worker: {type(exc).__name__}: {exc}") from exc
                 store.write_chunk(arrays, spec, res["index"], res["arrays"], path)
                 computed += res["points"]
                 bar.update(res["points"])
@@ -207,10 +209,14 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
     return computed
 
 
-def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, progress=True, attrs=None) -> dict:
+def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, progress=True, attrs=None,
+        worker=points) -> dict:
     """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds).
 
     The store's lock is taken first: a second run on the same store refuses at once, naming the first.
+    ``worker``: the module that computes a chunk where it runs (default points, the gait atlas): its
+    ``warm(spec)``, ``run_chunk(spec, index, sizes)``, ``template`` (the store's layout, store.create) and
+    ``attributes(spec)``; another kind of store (the orbit diagram) brings its own.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -223,7 +229,7 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
                 return {"chunks": 0, "points": 0, "seconds": 0.0, "already": len(spec.chunks())}
         client, cleanup = connect(client, scheduler, workers)
         try:
-            result = _fill(client, spec, path, stored, progress, attrs)
+            result = _fill(client, spec, path, stored, progress, attrs, worker)
         except BaseException:
             cleanup(fast=True)
             raise
@@ -231,21 +237,23 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
         return result
 
 
-def _fill(client, spec: AtlasSpec, path: Path, stored, progress: bool, attrs) -> dict:
+def _fill(client, spec: AtlasSpec, path: Path, stored, progress: bool, attrs, worker=points) -> dict:
+    label = getattr(worker, "LABEL", "atlas")
     if progress:
-        print(f"atlas: {describe(client)}", file=sys.stderr, flush=True)
-    sizes = warm_workers(client, spec, progress)
+        print(f"{label}: {describe(client)}", file=sys.stderr, flush=True)
+    sizes = warm_workers(client, spec, progress, worker)
     if stored is None:
-        store.create(path, spec, sizes, attrs if attrs is not None else attributes(spec))
+        attrs = attrs if attrs is not None else getattr(worker, "attributes", attributes)(spec)
+        store.create(path, spec, sizes, attrs, getattr(worker, "template", None))
     group = store.open_group(path)
-    todo = store.pending(group, spec, path, say=lambda text: print(f"atlas: {text}", file=sys.stderr, flush=True))
+    todo = store.pending(group, spec, path, say=lambda text: print(f"{label}: {text}", file=sys.stderr, flush=True))
     already = len(spec.chunks()) - len(todo)
     if progress and already:
-        print(f"atlas: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
+        print(f"{label}: {already} of {len(spec.chunks())} chunks already in {path}; computing {len(todo)}",
               file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     done_points = spec.size - sum(_points(spec, idx) for idx in todo)
-    n = run_chunks(client, spec, group, todo, progress, done_points, path)
+    n = run_chunks(client, spec, group, todo, progress, done_points, path, worker)
     return {"chunks": len(todo), "points": n, "seconds": time.perf_counter() - t0, "already": already,
             "warm_seconds": sizes["seconds"]}
 

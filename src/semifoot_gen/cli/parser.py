@@ -104,11 +104,8 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
             p.add_argument("-j", "--workers", type=int, default=None,
                            help="worker processes for the independent claims and figures (default: one per core)")
         p.set_defaults(func=cmds[name])
-    from semifoot_gen.cli import atlas as cli_atlas, shape as cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
+    from semifoot_gen.cli import atlas, bifurcation, orbit, shape  # commands that register their own parsers
 
-    cli_atlas.register(sub)
-    cli_shape.register(sub)
-    from semifoot_gen.cli import bifurcation as cli_bifurcation  # `semifoot bifurcation`
-
-    cli_bifurcation.register(sub)
+    for command in (atlas, shape, bifurcation, orbit):
+        command.register(sub)
     return ap
