@@ -64,8 +64,9 @@ def connect(client=None, scheduler=None, workers=None):
 
     # the workers' statistical profiler samples every stack each 10 ms, taking the GIL from find_gait's Newton loop
     with dask.config.set({"distributed.worker.profile.enabled": False}):
+        # CRITICAL: a worker death is reported once, by the run (WorkerError), not also by the scheduler's log
         cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=":0",
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.CRITICAL)
     c = Client(cluster)
 
     def cleanup(fast: bool = False):
@@ -140,8 +141,9 @@ def _result(fut):
     try:
         return fut.result()
     except KilledWorker as exc:
-        raise WorkerError(f"{fut.key}: its worker processes died repeatedly ({' '.join(str(exc).split())[:200]}); "
-                          "finished chunks are in the store, rerun to resume") from None
+        raise WorkerError(f"{fut.key}: the worker processes running it died, more often than Dask retries "
+                          "(distributed.scheduler.allowed-failures); finished chunks are in the store, rerun to resume"
+                          ) from None
 
 
 def _as_they_finish(client, futs, watch, what: str):
