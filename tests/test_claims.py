@@ -189,3 +189,29 @@ def test_speed_split_is_exact_and_verdict_moves():
         if expect == "qualified":  # the threshold moved across the share, both ways
             assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 0.99, **kw)["verdict"] == "holds"
             assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 1.01, **kw)["verdict"] == "qualified"
+
+
+def test_round_feet_flip_verdict_follows_the_rows():
+    """The verdict comes from the flip slopes alone: rising with R holds; a later radius whose gait ends in a fall
+    before the last flip (the Table I compass at R = 0.6 m) does not count as a delay."""
+    from semifoot_gen.reporting.claims.cascade_claims import _delays
+
+    rows = [{"gamma_flip": f} for f in (0.07, 0.08, 0.09)]
+    assert _delays(rows)
+    assert not _delays([{"gamma_flip": f} for f in (0.07, 0.09, 0.08)])
+    late = rows + [{"gamma_flip": float("nan"), "fell": True, "end_value": 0.085}]
+    assert not _delays(late)
+    late[-1]["end_value"] = 0.095
+    assert _delays(late)
+
+
+def test_round_feet_flip_claim_on_two_radii():
+    """Point feet: the simplest walker's first flip at Garcia et al.'s gamma = 0.0151 (1998, 3 digits); R = 0.3 m
+    moves both models' flips to steeper slopes."""
+    c = claims.check_round_feet_flip(R_values=[0.0, 0.3], fall_R=())
+    assert c["verdict"] == "holds", c["evidence"]["summary"]
+    rows = {k: v["rows"] for k, v in c["evidence"].items() if isinstance(v, dict)}
+    (simplest,) = [r for k, r in rows.items() if k == "simplest"]
+    assert abs(simplest[0]["gamma_flip"] - 0.0151) < 5e-5
+    for r in rows.values():
+        assert r[1]["gamma_flip"] > r[0]["gamma_flip"] and r[0]["stable_below"]

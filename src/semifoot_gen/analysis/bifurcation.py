@@ -164,7 +164,7 @@ def _event(fam, kind, u, A, acc, find_kw, turns):
 
 
 def bifurcations(params, controller, name: str, values, *, period: int = 1, guess=None, max_points: int = 2000,
-                 ds_max: float = 0.05, ds_min: float = 1e-7, **find_kw) -> BifurcationBranch:
+                 ds_max: float = 0.05, ds_min: float = 1e-7, until: str | None = None, **find_kw) -> BifurcationBranch:
     """Follow the period-``period`` gait branch in the field ``name`` over ``values`` and find its bifurcations.
 
     ``values``: parameter values in the field's unit (at least two, finite);
@@ -177,10 +177,14 @@ def bifurcations(params, controller, name: str, values, *, period: int = 1, gues
     The result says where and why the branch ended (``ended``,
     ``end_reason``): the far end of ``values``, or the branch stopped (the
     walker falls, scuffs, the controller turns singular, the corrector
-    fails), or max_points.  find_gait keywords (tolerances, model options)
-    pass through.
+    fails), or max_points; with ``until`` (a kind) it ends at the first
+    event of that kind (``ended`` "until").  find_gait keywords (tolerances,
+    model options) pass through.
     """
     n = check_period(period)
+    if until is not None and until not in KINDS:
+        raise InputError(f"until={until!r} must be None or one of {KINDS}")
+    stop_k = None if until is None else KINDS.index(until)
     vals = branch_problems(params, controller, name, values, max_points, ds_max, ds_min)
     lo, hi = float(np.min(vals)), float(np.max(vals))
     h = float(np.max(np.abs(np.diff(vals))))
@@ -227,6 +231,9 @@ def bifurcations(params, controller, name: str, values, *, period: int = 1, gues
         As.append(A)
         ts.append(t)
         ds = min(ds * 1.3, ds_max, h / max(abs(t[-1]), 1e-12))
+        if stop_k is not None and tests_of(np.linalg.eigvals(As[-2]))[stop_k] * tests_of(np.linalg.eigvals(A))[stop_k] < 0:
+            ended = "until"
+            break
     events = _events(fam, us, As, ts, find_kw)
     reason = end_sentence(fam, ended, us[-1][-1], vals[-1])
     return BifurcationBranch(name, n, np.array([q[-1] for q in us]), np.array([q[:-1] for q in us]),

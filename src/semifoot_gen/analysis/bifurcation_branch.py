@@ -59,7 +59,7 @@ class BifurcationBranch:
     tests        (N, 3) the test functions psi_fold, psi_flip, psi_torus (analysis/bifurcation.py)
     events       the refined Events, in branch order
     ended        "end" (reached the far end of the values), "stopped" (the branch cannot be continued:
-                 end_reason says why) or "max_points"
+                 end_reason says why), "until" (the first event of the kind asked for) or "max_points"
     end_reason   a sentence: where the branch ended and why
     start        the period-n Gait the branch started from
     """
@@ -135,6 +135,8 @@ def end_sentence(fam, ended, last, target) -> str:
     at = f"{fam.name}={last:.12g}"
     if ended == "end":
         return f"reached the end of the values ({fam.name}={target:.12g}) at {at}"
+    if ended == "until":
+        return f"stopped at the first event asked for, at {at}"
     if ended == "max_points":
         return f"stopped after max_points points at {at}"
     st = fam.last_status

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from semifoot_gen.reporting.claims.base import VERDICTS, claim, parameter_family
+from semifoot_gen.reporting.claims.cascade_claims import check_round_feet_flip
 from semifoot_gen.reporting.claims.beyond import check_length_vs_radius, check_optimal_foot, check_sigma1_offset, check_speed_vs_e
 from semifoot_gen.reporting.claims.gait_claims import (
     check_rterm_small, check_speed_rises_with_R, check_uvpdw_needs_R, find_gait_robust, gait_family,
@@ -54,6 +55,7 @@ CHECKS = {
     "beyond_speed_vs_e": check_speed_vs_e,
     "beyond_length_vs_radius": check_length_vs_radius,
     "beyond_optimal_foot": check_optimal_foot,
+    "beyond_round_feet_flip": check_round_feet_flip,  # claims/cascade_claims.py
 }
 
 
@@ -76,11 +78,12 @@ def quick_inputs() -> dict:
         "beyond_sigma1_offset": dict(e=np.linspace(-0.1, 0.1, 9), alpha=np.linspace(0.1, 0.5, 5)),
         "beyond_speed_vs_e": dict(e=np.array([-0.01, 0.0, 0.02])),
         "beyond_optimal_foot": dict(quick=True),
+        "beyond_round_feet_flip": dict(R_values=np.array([0.0, 0.3]), fall_R=(0.0,), quick=True),
     }
 
 
 # the claims that take longest, started first (measured seconds of a full run on 2 cores, README)
-SLOW_FIRST = ("uvpdw_needs_R", "speed_rises_with_R", "rterm_of_dXg_small", "beyond_optimal_foot", "beyond_speed_vs_e")
+SLOW_FIRST = ("beyond_round_feet_flip", "uvpdw_needs_R", "speed_rises_with_R", "rterm_of_dXg_small", "beyond_optimal_foot", "beyond_speed_vs_e")
 
 
 def run_one(cid: str, quick: bool = False) -> dict:

@@ -70,4 +70,9 @@ def beyond_figures(report, out_dir, quick=False) -> list[Path]:
         if "speed" in c["evidence"]:
             feet.append(("fastest UVPDW (phi = 0.01)", paper.replace(**c["evidence"]["speed"]["optimum"])))
         files += model_of(paper).capability("foot_shape").plot(feet, out_dir / "beyond_optimal_soles")
+    c = by_id.get("beyond_round_feet_flip")
+    if c is not None and c["verdict"] not in ("error", "unavailable"):
+        from semifoot_gen.reporting.figures.bifurcation import flip_vs_R_figure
+
+        files += flip_vs_R_figure(c["evidence"], out_dir / "beyond_flip_vs_R")
     return files

@@ -32,3 +32,22 @@ def branch_figure(branches, stem) -> list:
     bx.set(xlabel=name, ylabel="flip test function\nsign(psi) log10(1 + |psi|)")
     ax.legend(fontsize=7, ncol=2)
     return save(fig, stem)
+
+
+def flip_vs_R_figure(evidence, stem) -> list:
+    """stem.png/.pdf: the first flip slope gamma_flip (and the fall slope, where walked) against the foot radius R."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k, (name, ev) in enumerate((n, e) for n, e in evidence.items() if isinstance(e, dict) and "rows" in e):
+        rows = ev["rows"]
+        R = np.array([r["R"] for r in rows])
+        colour = f"C{k}"
+        ax.plot(R, [r["gamma_flip"] for r in rows], "o-", color=colour, label=f"{name}: first flip")
+        ax.plot(R, [r["gamma_fall"] for r in rows], "v", color=colour, mfc="none", label=f"{name}: walk falls")
+        ends = [(r["R"], r["end_value"]) for r in rows if r.get("fell") and not np.isfinite(r["gamma_flip"])]
+        if ends:
+            ax.plot(*zip(*ends), "x", color=colour, ms=9, label=f"{name}: period-1 gait ends (fall), no flip")
+    ax.set(xlabel="foot radius R [m]", ylabel="slope gamma [rad]",
+           title="Passive walking: first period doubling against foot radius")
+    ax.legend(fontsize=7)
+    return save(fig, stem)
