@@ -283,7 +283,7 @@ def test_when_the_workers_keep_dying_one_line_then_a_rerun_resumes(reference, tm
     proc = semifoot(*ATLAS_ARGS, "-q", "--store", str(store), env={"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"})
     _kill_a_worker_once_chunks_run(proc, store)
     rc, _, err = finish(proc)
-    assert rc == 1 and "worker processes died" in err and "rerun to resume" in err, err
+    assert rc == 1 and "worker processes running it died" in err and "rerun to resume" in err, err
     assert err.strip().count("\n") == 0, err
     rc, _, err = finish(semifoot(*ATLAS_ARGS, "-q", "--store", str(store)))
     assert rc == 0, err

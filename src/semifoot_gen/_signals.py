@@ -75,10 +75,23 @@ def exit_now(code: int = EXIT_TERMINATED) -> None:
     After SIGTERM the command has already cleaned up (files, workers); the interpreter's own teardown of
     Dask's and numba's threads would add about a second on a loaded machine, past the promised 2 s.
     """
-    for fn in _AT_EXIT:
+    import logging
+
+    logging.disable(logging.CRITICAL)  # half-started libraries (a Dask cluster) would log tracebacks while we leave
+    for fn in [*_AT_EXIT, _multiprocessing_exit]:
         with contextlib.suppress(Exception):
             fn()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(Exception):
             stream.flush()
     os._exit(code)
+
+
+def _multiprocessing_exit(timeout: float = 0.5) -> None:
+    """multiprocessing's own exit handler (finalizers release the pools' semaphores, else its resource tracker
+    warns about leaks), bounded by ``timeout`` seconds."""
+    import multiprocessing.util as mpu
+
+    t = threading.Thread(target=mpu._exit_function, daemon=True)
+    t.start()
+    t.join(timeout)
