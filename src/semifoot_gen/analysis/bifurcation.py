@@ -33,6 +33,7 @@ from semifoot_gen.hybrid import layout as L
 KINDS = ("fold", "flip", "torus")
 REFINE_TOL = 1e-12  # the refinement stops when the parameter moves by less than this (reported: Event.accuracy)
 CORRECTOR_TOL = 1e-11  # max |P^n(x) - x| of a branch point
+DZ_REUSE = 1e-3  # relative parameter distance within which dz/dtheta is reused (Family.solver_at)
 
 
 def tests_of(mult) -> np.ndarray:
@@ -48,15 +49,22 @@ class Family:
     def __init__(self, slv, name, n):
         self.slv, self.name, self.n = slv, name, n
         self.d = slv.model.n_section
-        self.last_status, self._cache = L.WALKED, {}
+        self.last_status, self._cache, self._dz = L.WALKED, {}, {}
 
     def solver_at(self, theta):
+        """(solver, dz/dtheta) at theta.  dz/dtheta (closed-form algebra, smooth) is reused from a cached value
+        within DZ_REUSE of theta: it enters only dF/dtheta (the corrector's and tangent's Jacobian), never F."""
         if theta not in self._cache:
             if len(self._cache) > 64:
                 self._cache.clear()
             P, C = set_parameter(self.slv.eng.params, self.slv.eng.controller, self.name, theta)
             s = self.slv.rebound(P, C)
-            self._cache[theta] = (s, z_derivative(s.eng, self.name, theta))
+            near = [k for k in self._dz if abs(k - theta) <= DZ_REUSE * max(1.0, abs(theta))]
+            if near:
+                dz = self._dz[min(near, key=lambda k: abs(k - theta))]
+            else:
+                dz = self._dz[theta] = z_derivative(s.eng, self.name, theta)
+            self._cache[theta] = (s, dz)
         return self._cache[theta]
 
     def residual(self, u):
@@ -164,7 +172,7 @@ def _event(fam, kind, u, A, acc, find_kw, turns):
 
 
 def bifurcations(params, controller, name: str, values, *, period: int = 1, guess=None, max_points: int = 2000,
-                 ds_max: float = 0.05, ds_min: float = 1e-7, until: str | None = None, **find_kw) -> BifurcationBranch:
+                 ds_max: float = 0.2, ds_min: float = 1e-7, until: str | None = None, **find_kw) -> BifurcationBranch:
     """Follow the period-``period`` gait branch in the field ``name`` over ``values`` and find its bifurcations.
 
     ``values``: parameter values in the field's unit (at least two, finite);
