@@ -184,3 +184,35 @@ def test_bad_input_is_one_clear_error():
             sg.find_gait(SW(), sg.Passive(), period=bad)
     with pytest.raises(InputError, match="period"):
         sg.bifurcations(SW(), sg.Passive(), "gamma", [0.01, 0.02], period=0)
+
+
+def test_test_functions_on_matrices_with_known_multipliers():
+    """Closed forms: r R(omega) (a rotation scaled by r) has the pair r e^{+-i omega}: the torus function is
+    r^2 - 1 (zero on the unit circle), the flip and fold functions (r^2 + 1 +- 2 r cos omega) stay positive;
+    diag(mu, 1/mu) has psi_torus = 0 for every real mu (a neutral saddle, which bifurcations does not report)."""
+    from semifoot_gen.analysis.bifurcation import tests_of
+
+    w = 0.7
+    for r in (0.9, 1.1):
+        mu = np.linalg.eigvals(r * np.array([[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]]))
+        fold, flip, torus = tests_of(mu)
+        assert abs(torus - (r * r - 1)) < 1e-12 and fold > 0 and flip > 0
+        assert abs(flip - (r * r + 1 + 2 * r * np.cos(w))) < 1e-12
+    assert abs(tests_of([3.0, 1 / 3.0])[2]) < 1e-12
+    assert np.sign(tests_of([-0.9, 0.2])[1]) != np.sign(tests_of([-1.1, 0.2])[1])
+    assert np.sign(tests_of([0.9, 0.2])[0]) != np.sign(tests_of([1.1, 0.2])[0])
+
+
+def test_fold_of_the_convex_foot_family_is_a_turning_point():
+    """The convex foot's UVPDW family in the offset e turns at a fold near e = -0.019 m (test_exact_derivatives.py):
+    the refined fold has a multiplier +1, the branch never goes past it in e, and central-difference multipliers
+    of the gait there have one within 1e-4 of 1."""
+    P, C = sg.ConvexFootParams(rho0=0.4, gamma=0.0, e=-0.01), sg.UVPDW(phi=0.01)
+    b = sg.bifurcations(P, C, "e", np.linspace(-0.01, -0.03, 5))
+    folds = b.of_kind("fold")
+    assert len(folds) == 1, b.events
+    f = folds[0]
+    assert f.turns and abs(f.critical - 1) < 1e-9 and f.accuracy <= 1e-9 and -0.021 < f.value < -0.017
+    assert np.min(b.values) >= f.value - 1e-9 and b.values[-1] > f.value + 1e-3  # past the fold, back up in e
+    mu = sg.floquet_multipliers(f.params, C, f.gait.state, jacobian="central")
+    assert np.min(np.abs(mu - 1)) < 1e-4

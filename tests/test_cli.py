@@ -300,6 +300,7 @@ def test_bifurcation_writes_branch_events_and_figure(tmp_path, capsys):
     assert meta["grid"]["gamma"] == [0.0145, 0.015, 0.0155] and meta["options"]["period"] == 1
     (br,) = data["branches"]
     assert br["period"] == 1 and br["ended"] == "end" and abs(br["values"][-1] - 0.0155) < 1e-12
+    assert "reached the end of the values" in br["end_reason"]
     (ev,) = br["events"]
     assert ev["kind"] == "flip" and abs(ev["value"] - 0.0151) < 5e-5 and abs(ev["critical"][0] + 1) < 1e-9
     assert (tmp_path / "b.png").exists() and (tmp_path / "b.pdf").exists() and "flip at gamma=0.0150" in out

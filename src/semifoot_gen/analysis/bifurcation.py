@@ -11,8 +11,8 @@ every point the multipliers mu_i of D(P^n) give three real test functions
 
 A sign change between two branch points is refined by the Illinois
 (regula falsi) iteration on psi along the chord between them, every iterate
-corrected back onto the branch, until the parameter moves by less than
-REFINE_TOL; a torus candidate whose multipliers are real there (a neutral
+corrected back onto the branch, until the branch point (x, theta) moves by
+less than REFINE_TOL; a torus candidate whose multipliers are real there (a neutral
 saddle, mu_i mu_j = 1 with both real) is not reported.
 """
 
@@ -31,7 +31,7 @@ from semifoot_gen.errors import InputError
 from semifoot_gen.hybrid import layout as L
 
 KINDS = ("fold", "flip", "torus")
-REFINE_TOL = 1e-12  # the refinement stops when the parameter moves by less than this (reported: Event.accuracy)
+REFINE_TOL = 1e-12  # the refinement stops when the point moves by less than this (Event.accuracy: theta's last move)
 CORRECTOR_TOL = 1e-11  # max |P^n(x) - x| of a branch point
 DZ_REUSE = 1e-3  # relative parameter distance within which dz/dtheta is reused (Family.solver_at)
 
@@ -138,10 +138,12 @@ def _refine(fam, ua, ub, psi_a, psi_b, which, max_iter=60):
         u, _, A = got
         f = tests_of(np.linalg.eigvals(A))[which]
         best = (u, A)
+        moved = math.inf
         if prev_theta is not None:
-            acc = abs(u[-1] - prev_theta)
-        prev_theta = u[-1]
-        if f == 0.0 or acc <= REFINE_TOL:
+            acc, moved = abs(u[-1] - prev_theta[0]), float(np.linalg.norm(u - prev_theta[1]))
+        prev_theta = (u[-1], u)
+        # the whole point must settle, not the parameter alone: at a fold theta barely moves along the chord
+        if f == 0.0 or moved <= REFINE_TOL:
             break
         if (f > 0) == (flo > 0):
             lo, flo = s, f

@@ -133,8 +133,10 @@ _WHY = {"invalid": "the parameters leave the model's valid range",
 def end_sentence(fam, ended, last, target) -> str:
     """Where the branch ended and why, in words."""
     at = f"{fam.name}={last:.12g}"
+    if ended == "end" and abs(last - target) <= 1e-12 * max(1.0, abs(target)):
+        return f"reached the end of the values at {at}"
     if ended == "end":
-        return f"reached the end of the values ({fam.name}={target:.12g}) at {at}"
+        return f"the branch turned back and left the range of the values at {at}"
     if ended == "until":
         return f"stopped at the first event asked for, at {at}"
     if ended == "max_points":
