@@ -36,6 +36,7 @@ from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
 from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational
 from semifoot_gen.models.rimless.kernels import K
+from semifoot_gen.models.rimless import terrain as exact_terrain
 from semifoot_gen.models.rimless.params import RimlessParams
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
@@ -254,6 +255,7 @@ MODEL = HybridModel(
     geometry=GEOMETRY,
     map_axes=MAP_AXES,
     links=(("stance_contact", "hub"), ("hub", "next_contact")),
-    capabilities={"contact_force": True, "clearance": True, "trailing_foot_velocity": trailing_velocity},
+    capabilities={"contact_force": True, "clearance": True, "trailing_foot_velocity": trailing_velocity,
+                  "exact_terrain": exact_terrain},
     description="rimless wheel with arc-ended spokes (McGeer 1990), passive",
 )
