@@ -101,6 +101,7 @@ class Trajectory:
     min_clearance: float | None
     offsets: np.ndarray  # (steps + 1, 2) world (X, Z) of each step's stance frame origin [m]
     message: str
+    disturbances: np.ndarray | None = None  # per-step ground of a terrain walk (slope [rad] or height [m])
 
     @property
     def ok(self) -> bool:
@@ -172,7 +173,8 @@ def swing_min_clearance(clearance, step) -> float:
 
 def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0, rtol: float = 1e-10,
              atol: float = 1e-12, min_alpha: float = 0.01, h_max: float = 0.05, record: bool = True,
-             impact_params=None, check: bool = True, max_steps: int = MAX_STEPS_PER_PHASE, **model_options) -> Trajectory:
+             impact_params=None, check: bool = True, max_steps: int = MAX_STEPS_PER_PHASE, terrain=None, seed=None,
+             disturbances=None, **model_options) -> Trajectory:
     """Walk ``steps`` steps of any registered model from the full state ``state0`` (rad, rad/s).
 
     ``controller``: :class:`Passive` (slope gamma of ``params``) or :class:`UVPDW`
@@ -185,6 +187,11 @@ def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0
     are keywords.  Raises :class:`WalkingError` (with the partial trajectory
     as ``.result``) unless the run walked every step; ``check=False`` returns
     the trajectory with its status instead.
+
+    ``terrain`` (analysis/terrain.py: ``slope_terrain(sigma)``, ``height_terrain(sigma)``) walks step k on
+    its own ground, drawn with ``numpy.random.default_rng(seed)`` (the same seed, the same ground), or
+    the given ``disturbances`` (one per step).  The trajectory's ``disturbances`` records them; its world
+    quantities (E, X_g, offsets, clearance) are those of the mean ground's frame.
     """
     try:
         n_steps = check_steps(steps)
@@ -202,8 +209,20 @@ def simulate(params, controller, state0, steps: int = 10, *, t_max: float = 10.0
         raise bad_steps
     model = eng.model
     y0 = full_state(model, state0)
-    status, k, T, Y, MS, EV = eng.walk(y0, n_steps, record)
+    ground = None
+    if terrain is None and disturbances is not None:
+        raise InputError("disturbances need a terrain (slope_terrain(...) or height_terrain(...)) to say what they are")
+    if terrain is not None:
+        from semifoot_gen.analysis import terrain as TR
+
+        TR.check_terrain(terrain)
+        ground = TR.disturbance_sequence(terrain, params, n_steps, seed, disturbances)
+        status, k, T, Y, MS, EV = TR.walk_terrain(eng, terrain.kind, y0, ground, record)
+    else:
+        status, k, T, Y, MS, EV = eng.walk(y0, n_steps, record)
     traj = _trajectory(eng, status, int(k), T, Y, MS, EV, n_steps, float(t_max))
+    if ground is not None:
+        traj = dataclasses.replace(traj, disturbances=ground)
     if check and traj.status != "walked":
         raise WalkingError(traj.message, traj)
     return traj

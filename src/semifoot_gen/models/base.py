@@ -121,6 +121,35 @@ class ModelOption:
     encode: Callable[[object], float]  # value -> float; raises InputError for a bad value
 
 
+def _height(v) -> float:
+    from semifoot_gen.errors import InputError
+
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not math.isfinite(v):
+        raise InputError(f"foothold_height={v!r} must be a finite number [m]")
+    return float(v)
+
+
+FOOTHOLD_OPTION = ModelOption("foothold_height", 0.0, "height [m] of the next foothold over the stance foothold, along "
+                              "the ground's normal (height terrain sets it per step)", _height)
+
+
+@dataclasses.dataclass(frozen=True)
+class FootholdHeight:
+    """A model whose guard takes a raised next foothold (the ``foothold_height`` capability: height terrain).
+
+    option          the model option (``FOOTHOLD_OPTION``) the guard reads: the landing contact lands where
+                    its clearance over the stance plane equals this height [m]
+    full_state      (x, h, p) -> full state of the section point x just after landing on a foothold raised
+                    by h [m] over the previous one (the section's constraint with the height step)
+    height_rate     (y_minus, p) -> d clearance/dt [m/s] of the landing contact at the pre-impact state
+                    (the step map's derivative in the height, analysis/gsn.py)
+    """
+
+    full_state: Callable
+    height_rate: Callable
+    option: str = "foothold_height"
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class HybridModel:
     """One walking model: parameters, kernels, modes, compiled functions, section, statuses, capabilities.

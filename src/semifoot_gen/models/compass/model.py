@@ -36,7 +36,8 @@ from semifoot_gen.hybrid import variational as V
 from semifoot_gen.models.compass import impact as two_link
 from semifoot_gen.models.compass.impact import heel_strike_core
 from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
-from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational, two_leg_half_angle
+from semifoot_gen.models.base import (FOOTHOLD_OPTION, Flow, FootholdHeight, HybridModel, MapAxes, StepGeometry,
+                                     Variational, two_leg_half_angle)
 from semifoot_gen.models.compass.params import CompassParams
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
@@ -81,7 +82,15 @@ def rhs(mode, t, y, p, c, dy):
 
 
 def guard(mode, t, y, p, c):
-    return K.heel_strike_guard(y[TH1 : TH2 + 1], p)
+    h = c[L.C_MODEL]
+    if h == 0.0:
+        return K.heel_strike_guard(y[TH1 : TH2 + 1], p)
+    # a raised foothold: clearance = 2 (l - R) sin(gamma - (theta1 + theta2)/2) sin(theta_H / 2) = h,
+    # divided by 2 (l - R) sin(theta_H / 2) > 0 (the guard is armed only while theta_H > 2 min_alpha)
+    span = 2.0 * (p[K.P_L] - p[K.P_R]) * math.sin(0.5 * (y[TH1] - y[TH2]))
+    if span <= 0.0:
+        return 1.0
+    return math.sin(p[K.P_GAMMA] - 0.5 * (y[TH1] + y[TH2])) - h / span
 
 
 def check(mode, t, y, p, c):
@@ -295,6 +304,21 @@ def section_jac(x, y, p, F, S):
     return 0
 
 
+def full_over_height(x, h, p):
+    """Full state just after landing on a foothold raised by h [m]: the trailing foot's clearance is -h."""
+    gam, lr = p[K.P_GAMMA], p[K.P_L] - p[K.P_R]
+    c2 = math.cos(x[0] - gam) + h / lr
+    if not (lr > 0 and -1.0 <= c2 <= 1.0):
+        return np.full(4, np.nan)
+    return np.array([x[0], gam - math.copysign(math.acos(c2), x[0] - gam), x[1], x[2]])
+
+
+def height_rate(y, p):
+    """d clearance/dt [m/s] of the swing foot at the state y (clearance = (l - R)(cos(theta1 - gamma) - cos(theta2 - gamma)))."""
+    gam, lr = p[K.P_GAMMA], p[K.P_L] - p[K.P_R]
+    return lr * (-math.sin(y[TH1] - gam) * y[W1] + math.sin(y[TH2] - gam) * y[W2])
+
+
 # ------------------------------------------------------------------ description
 SECTION_NAMES = ("theta1", "dtheta1", "dtheta2")  # just after heel-strike; theta2 = 2 gamma - theta1
 GEOMETRY = StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (K.L_CONTACT_X, K.L_CONTACT_Z))
@@ -357,8 +381,10 @@ MODEL = HybridModel(
         "heel_strike": _heel_strike,
         "contact_force": True,
         "clearance": True,
+        "foothold_height": FootholdHeight(full_over_height, height_rate),
         **two_link.capabilities(lambda params: params, lambda params: params.l),
     },
+    options=(FOOTHOLD_OPTION,),
     description="compass-like biped with semicircular feet (Fig. 1, Table I)",
     default=True,
 )

@@ -34,7 +34,8 @@ from semifoot_gen.controllers import Passive
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import small as SM
 from semifoot_gen.hybrid import variational as V
-from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational
+from semifoot_gen.models.base import (FOOTHOLD_OPTION, Flow, FootholdHeight, HybridModel, MapAxes, StepGeometry,
+                                     Variational)
 from semifoot_gen.models.rimless.kernels import K
 from semifoot_gen.models.rimless import terrain as exact_terrain
 from semifoot_gen.models.rimless.params import RimlessParams
@@ -52,7 +53,13 @@ def rhs(mode, t, y, p, c, dy):
 
 
 def guard(mode, t, y, p, c):
-    return K.strike_guard(y[TH], p)
+    h = c[L.C_MODEL]
+    if h == 0.0:
+        return K.strike_guard(y[TH], p)
+    reach = 2.0 * (p[K.P_L] - p[K.P_R]) * math.sin(math.pi / p[K.P_N])
+    if abs(h) >= reach:  # a foothold out of the next spoke's reach: it never lands
+        return 1.0
+    return K.strike_guard(y[TH], p) - math.asin(h / reach)  # clearance = h
 
 
 def check(mode, t, y, p, c):
@@ -201,6 +208,18 @@ def section_jac(x, y, p, F, S):
     return 0
 
 
+def full_over_height(x, h, p):
+    """Full state just after landing on a foothold raised by h [m]: theta+ = gamma - alpha - asin(h / reach)."""
+    reach = 2.0 * (p[K.P_L] - p[K.P_R]) * math.sin(math.pi / p[K.P_N])
+    return np.array([K.section_angle(p) - math.asin(h / reach), float(x[0])])
+
+
+def height_rate(y, p):
+    """d clearance/dt [m/s] of the next spoke's arc at the state y."""
+    a = math.pi / p[K.P_N]
+    return -2.0 * (p[K.P_L] - p[K.P_R]) * math.sin(a) * math.cos(p[K.P_GAMMA] + a - y[TH]) * y[W]
+
+
 # ------------------------------------------------------------------ description
 SECTION_NAMES = ("dtheta",)  # just after the strike; theta = gamma - alpha
 GEOMETRY = StepGeometry("stance_contact", "next_contact", lambda y, params: math.pi / params.n,
@@ -256,6 +275,7 @@ MODEL = HybridModel(
     map_axes=MAP_AXES,
     links=(("stance_contact", "hub"), ("hub", "next_contact")),
     capabilities={"contact_force": True, "clearance": True, "trailing_foot_velocity": trailing_velocity,
-                  "exact_terrain": exact_terrain},
+                  "exact_terrain": exact_terrain, "foothold_height": FootholdHeight(full_over_height, height_rate)},
+    options=(FOOTHOLD_OPTION,),
     description="rimless wheel with arc-ended spokes (McGeer 1990), passive",
 )

@@ -1,0 +1,174 @@
+"""The generic terrain chain of any model: states (x, delta_prev) on the integrated step map.
+
+A walker just after landing is its section point x plus the disturbance of
+the step it landed from (the ground it stands on: the slope under it, or the
+height of the foothold it stepped up to), which fixes the full state
+(``Ground.full``).  The chain's layers are the n Gauss-Hermite nodes of the
+disturbance: a state (x, delta_j) walks one step on each node delta_i and
+lands at (x', delta_i) with probability w_i.  Between neighbouring nodes
+whose steps differ (one lands, one falls), the landing boundary is found by
+bisection and the node's mass is moved to it, so the fall probability decided
+by the disturbance just drawn is exact to the bisection (not quantised to the
+node weights).  A fall decided by the state alone (it cannot complete the next
+step on any ground) is resolved by the mesh: cells past it fall.
+
+The box of x is the reachable part of the section: the hull of the section
+points of short seeded walks on the terrain from the fixed point, widened by
+``pad`` of its size on each side.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import ndtr
+
+from semifoot_gen.analysis.engine import full_state, prepare
+from semifoot_gen.analysis.terrain import Ground
+from semifoot_gen.errors import InputError, WalkingError
+from semifoot_gen.hybrid import layout as L
+from semifoot_gen.hybrid import variational as V
+from semifoot_gen.hybrid.batch import step_batch
+
+
+class StepMapChain:
+    """The chain problem (analysis/markov.py) of a walker on a terrain, from its integrated step map."""
+
+
+    def __init__(self, params, controller, terrain, nodes: int = 20, *, gait=None, pad: float = 0.1,
+                 box_walks: int = 200, box_steps: int = 30, bisections: int = 14, rtol: float = 1e-10,
+                 atol: float = 1e-12, min_alpha: float = 0.01, t_max: float = 10.0, seed=0):
+        from semifoot_gen.analysis.gait import find_gait
+
+        if not (isinstance(nodes, (int, np.integer)) and nodes >= 2):
+            raise InputError(f"nodes={nodes!r} must be an integer >= 2")
+        self.terrain, self.params = terrain, params
+        self.mu, self.sigma = terrain.mean_of(params), float(terrain.sigma)
+        mean_opts = {}
+        if terrain.kind == "height" and self.mu != 0.0:
+            mean_opts = {"foothold_height": self.mu}
+        elif terrain.kind == "slope" and self.mu != float(params.gamma):
+            raise InputError(f"slope terrain: the mean {self.mu} must be the parameters' gamma={params.gamma} "
+                             "(give params.replace(gamma=mean) and mean=None)")
+        self.eng = prepare(params, controller, rtol=rtol, atol=atol, min_alpha=min_alpha, t_max=t_max,
+                           model_options=mean_opts)
+        self.model = self.eng.model
+        self.ground = Ground(self.eng, terrain.kind)
+        if gait is None:
+            gait = find_gait(params, controller, rtol=rtol, atol=atol, min_alpha=min_alpha, **mean_opts)
+        if not gait.converged:
+            raise WalkingError(f"no gait on the mean ground to start from: {gait.reason or gait.status}", gait)
+        self.gait = gait
+        self.x_star = self.model.section_point(full_state(self.model, gait.state), self.ground.vectors(self.mu)[0])
+        self.nodes, self.w = terrain.hermite(params, nodes)
+        self.n_layers, self.bisections = int(nodes), int(bisections)
+        self.names = tuple(self.model.section_names) + ("previous disturbance",)
+        self.default_mesh = (20, 40, 80) if self.model.n_section == 1 else (5, 7, 9)
+        self.evaluations = 0
+        rng = np.random.default_rng(seed)
+        pts = self._reach(rng, box_walks, box_steps)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        span = np.maximum(hi - lo, 1e-6 * np.maximum(1.0, np.abs(hi)))
+        self.lo, self.hi = lo - pad * span, hi + pad * span
+
+    # ---------------------------------------------------------------- one step
+    def steps(self, Y, deltas):
+        """(landed (N,), post-impact full states (N, n)) of one step from each row of Y on its ground."""
+        Y = np.ascontiguousarray(Y, float)
+        N = Y.shape[0]
+        if N == 0:
+            return np.zeros(0, bool), np.zeros((0, self.model.n_state))
+        deltas = np.broadcast_to(np.asarray(deltas, float), (N,))
+        P = np.tile(self.eng.p, (N, 1))
+        C = np.tile(self.eng.c, (N, 1))
+        if self.ground.kind == "slope":
+            P[:, self.ground.slots] = deltas[:, None]
+        else:
+            C[:, self.ground.c_slot] = deltas
+        bad = ~np.all(np.isfinite(Y), axis=1)
+        Y = np.where(bad[:, None], 0.0, Y)
+        st, Y1, _ = step_batch(*self.eng.funcs, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, Y, P, C, self.eng.opts,
+                               self.model.n_aux)
+        self.evaluations += N
+        return (st == L.WALKED) & ~bad, Y1
+
+    def step(self, y, delta):
+        """(landed, post-impact full state) of one step from the full state y on the ground delta."""
+        ok, Y1 = self.steps(np.asarray(y, float)[None, :], [delta])
+        return bool(ok[0]), (Y1[0] if ok[0] else None)
+
+    def _reach(self, rng, walks, steps):
+        y0 = self.ground.full(self.x_star, self.mu)
+        Y = np.tile(y0, (int(walks), 1))
+        pts = [self.x_star[None, :]]
+        for _ in range(int(steps)):
+            d = self.terrain.sample(self.params, Y.shape[0], rng)
+            ok, Y1 = self.steps(Y, d)
+            Y, d = Y1[ok], d[ok]
+            if Y.shape[0] == 0:
+                break
+            pts.append(np.array([self.ground.section(y, di) for y, di in zip(Y, d)]))
+        return np.concatenate(pts)
+
+    # ---------------------------------------------------------------- the chain's rows
+    def rows(self, Y):
+        """(targets (N, q, d), weights (N, q)) of the full states Y (N, n) over the nodes, boundaries bisected."""
+        N, q, d = Y.shape[0], self.nodes.size, self.model.n_section
+        YY = np.repeat(Y, q, axis=0)
+        ok, Y1 = self.steps(YY, np.tile(self.nodes, N))
+        targets = np.zeros((N * q, d))
+        for r in np.flatnonzero(ok):
+            x1 = self.ground.section(Y1[r], self.nodes[r % q])
+            if np.all(np.isfinite(x1)):
+                targets[r] = x1
+            else:
+                ok[r] = False
+        landed = ok.reshape(N, q)
+        return targets.reshape(N, q, d), self._weights(Y, landed)
+
+    def _weights(self, Y, landed):
+        """Node weights with the landing boundaries between unlike neighbours placed by bisection (exact mass)."""
+        w = np.where(landed, self.w[None, :], 0.0)
+        edges = np.cumsum(self.w)  # the cell edge between nodes j and j+1, in CDF
+        i, j = np.nonzero(landed[:, :-1] != landed[:, 1:])
+        if i.size == 0:
+            return w
+        a, b = self.nodes[j].copy(), self.nodes[j + 1].copy()  # landed[i, j] holds at a
+        want = landed[i, j]
+        for _ in range(self.bisections):
+            mid = 0.5 * (a + b)
+            ok, _ = self.steps(Y[i], mid)
+            same = ok == want
+            a = np.where(same, mid, a)
+            b = np.where(same, b, mid)
+        u = ndtr((0.5 * (a + b) - self.mu) / self.sigma)
+        cut = edges[j]
+        live = np.where(want, j, j + 1)
+        np.add.at(w, (i, live), np.where(want, u - cut, cut - u))
+        return np.clip(w, 0.0, None)
+
+    def transitions(self, states, layers):
+        N, q = states.shape[0], self.nodes.size
+        Y = np.array([self.ground.full(states[k], self.nodes[layers[k]]) for k in range(N)])
+        targets, weights = self.rows(Y)
+        tl = np.broadcast_to(np.arange(q), (N, q)).copy()
+        return targets, tl, weights, weights.sum(axis=1)
+
+    def start_transition(self):
+        t, w = self.rows(self.ground.full(self.x_star, self.mu)[None, :])
+        return t[0], np.arange(self.nodes.size), w[0], float(w[0].sum())
+
+    # ---------------------------------------------------------------- Monte Carlo
+    def monte_carlo(self, runs, max_steps, rng):
+        """(steps completed per run, censored per run) of walks from the fixed point on fresh ground."""
+        steps = np.zeros(runs, np.int64)
+        idx = np.arange(runs)
+        Y = np.tile(self.ground.full(self.x_star, self.mu), (runs, 1))
+        for _ in range(int(max_steps)):
+            if idx.size == 0:
+                break
+            ok, Y1 = self.steps(Y, self.mu + self.sigma * rng.standard_normal(idx.size))
+            steps[idx[ok]] += 1
+            idx, Y = idx[ok], Y1[ok]
+        censored = np.zeros(runs, bool)
+        censored[idx] = True
+        return steps, censored
