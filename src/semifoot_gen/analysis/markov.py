@@ -53,7 +53,18 @@ class Mesh:
         g = np.meshgrid(*self.axes, indexing="ij")
         return np.stack([a.ravel() for a in g], axis=1)
 
-    def hat(self, x: np.ndarray):
+    def states(self):
+        """(points (size, D), layers (size,)) of every state, in state-index order."""
+        return np.tile(self.points(), (self.layers, 1)), np.repeat(np.arange(self.layers), self.n_grid)
+
+    def hat(self, x: np.ndarray, layers=None):
+        """(state indices (N, 2^D), weights (N, 2^D)) of the multilinear interpolation at x (N, D) in ``layers``."""
+        idx, w = self._hat(x)
+        if layers is not None:
+            idx = idx + (np.asarray(layers, np.int64) * self.n_grid)[:, None]
+        return idx, w
+
+    def _hat(self, x: np.ndarray):
         """(indices (N, 2^D), weights (N, 2^D)) of the multilinear interpolation at points x (N, D), clipped."""
         D = len(self.shape)
         x = np.asarray(x, float)
@@ -78,11 +89,49 @@ class Mesh:
         return np.stack(idx, axis=1), np.stack(wts, axis=1)
 
 
+class PointMesh:
+    """Cells of the reachable set: given points per layer (Voronoi cells, nearest point in scaled coordinates).
+
+    ``layer_points[j]`` (n_j, D) are the cell centres of layer j; ``scale`` (D,) the coordinate scales the
+    distances are measured in.  State index = offset of the layer + row.
+    """
+
+    def __init__(self, layer_points, scale):
+        from scipy.spatial import cKDTree
+
+        self.layer_points = [np.asarray(p, float) for p in layer_points]
+        self.scale = np.asarray(scale, float)
+        self.offsets = np.concatenate([[0], np.cumsum([p.shape[0] for p in self.layer_points])]).astype(np.int64)
+        self.trees = [cKDTree(p / self.scale) if p.shape[0] else None for p in self.layer_points]
+        self.layers = len(self.layer_points)
+
+    @property
+    def size(self) -> int:
+        return int(self.offsets[-1])
+
+    def states(self):
+        pts = np.concatenate(self.layer_points)
+        lay = np.repeat(np.arange(self.layers), np.diff(self.offsets))
+        return pts, lay
+
+    def hat(self, x, layers):
+        x = np.asarray(x, float)
+        layers = np.asarray(layers, np.int64)
+        idx = np.zeros(x.shape[0], np.int64)
+        w = np.zeros(x.shape[0])
+        for j in range(self.layers):
+            sel = np.flatnonzero(layers == j)
+            if sel.size and self.trees[j] is not None:
+                _, k = self.trees[j].query(x[sel] / self.scale)
+                idx[sel], w[sel] = self.offsets[j] + k, 1.0
+        return idx[:, None], w[:, None]
+
+
 @dataclasses.dataclass(frozen=True)
 class ChainSolution:
     """What one mesh gives: m at every state, lambda_2, the quasi-stationary distribution."""
 
-    mesh: Mesh
+    mesh: object  # Mesh or PointMesh
     m: np.ndarray  # (size,) expected steps before the fall from each state
     lambda2: float
     qsd: np.ndarray  # (size,) the quasi-stationary distribution over the states (sums to 1)
@@ -94,23 +143,21 @@ class ChainSolution:
 
     def value(self, targets, layers, weights, b) -> float:
         """b + sum_q w_q m(target_q): m after one transition from a state given by its images."""
-        idx, wts = self.mesh.hat(targets)
-        flat = idx + (np.asarray(layers, np.int64) * self.mesh.n_grid)[:, None]
-        return float(b + np.sum(np.asarray(weights)[:, None] * wts * self.m[flat]))
+        idx, wts = self.mesh.hat(targets, layers)
+        return float(b + np.sum(np.asarray(weights)[:, None] * wts * self.m[idx]))
 
 
-def assemble(mesh: Mesh, targets, layers, weights) -> sp.csr_matrix:
+def assemble(mesh, targets, layers, weights) -> sp.csr_matrix:
     """Q (size x size) from the images of every state (targets (N, q, D), layers (N, q), weights (N, q))."""
     N, q, D = targets.shape
-    idx, wts = mesh.hat(targets.reshape(N * q, D))
-    flat = idx + (layers.reshape(N * q).astype(np.int64) * mesh.n_grid)[:, None]
-    rows = np.repeat(np.arange(N), q * idx.shape[1])
+    flat, wts = mesh.hat(targets.reshape(N * q, D), layers.reshape(N * q))
+    rows = np.repeat(np.arange(N), q * flat.shape[1])
     vals = (weights.reshape(N * q)[:, None] * wts).ravel()
     ok = np.isfinite(vals) & (vals > 0)
     return sp.csr_matrix((vals[ok], (rows[ok], flat.ravel()[ok])), shape=(N, mesh.size))
 
 
-def solve(mesh: Mesh, Q: sp.csr_matrix, b: np.ndarray, evaluations: int) -> ChainSolution:
+def solve(mesh, Q: sp.csr_matrix, b: np.ndarray, evaluations: int) -> ChainSolution:
     """m = (I - Q)^-1 b, lambda_2 and the quasi-stationary distribution (left Perron vector of Q).
 
     One LU factorisation of I - Q serves both: m, and inverse iteration on (I - Q)^T (shift 1), which

@@ -120,15 +120,12 @@ def mfpt(params, controller, terrain: Terrain, mesh=None, *, nodes=None, tol: fl
     check_terrain(terrain)
     t0 = time.perf_counter()
     problem, method = chain_problem(params, controller, terrain, nodes, **options)
-    D = len(problem.lo)
-    sizes = _sizes(mesh, problem.default_mesh if hasattr(problem, "default_mesh") else (100, 200, 400) if D == 1 else (6, 8, 10))
+    sizes = _sizes(mesh, problem.default_mesh)
     study, sol, evals = [], None, 0
     st_t, st_l, st_w, st_b = problem.start_transition()
     for n in sizes:
-        grid = MK.Mesh(problem.lo, problem.hi, (n,) * D, problem.n_layers)
-        pts = grid.points()
-        states = np.tile(pts, (grid.layers, 1))
-        layers = np.repeat(np.arange(grid.layers), grid.n_grid)
+        grid = problem.mesh(n)
+        states, layers = grid.states()
         targets, tlayers, weights, b = problem.transitions(states, layers)
         Q = MK.assemble(grid, targets, tlayers, weights)
         evals += targets.shape[0] * targets.shape[1]
@@ -136,9 +133,9 @@ def mfpt(params, controller, terrain: Terrain, mesh=None, *, nodes=None, tol: fl
         value = sol.value(st_t, st_l, st_w, st_b)
         study.append((grid.size, value, sol.mfpt_metastable))
     conv = len(study) >= 2 and abs(study[-1][1] - study[-2][1]) <= tol * abs(study[-1][1])
-    grid = sol.mesh
-    return MFPTResult(study[-1][1], sol.mfpt_metastable, sol.lambda2, sol.qsd, np.tile(grid.points(), (grid.layers, 1)),
-                      np.repeat(np.arange(grid.layers), grid.n_grid), tuple(problem.names), tuple(study), bool(conv),
+    pts, lay = sol.mesh.states()
+    return MFPTResult(study[-1][1], sol.mfpt_metastable, sol.lambda2, sol.qsd, pts, lay, tuple(problem.names),
+                      tuple(study), bool(conv),
                       float(tol), method, terrain, evals, time.perf_counter() - t0)
 
 

@@ -12,9 +12,15 @@ by the disturbance just drawn is exact to the bisection (not quantised to the
 node weights).  A fall decided by the state alone (it cannot complete the next
 step on any ground) is resolved by the mesh: cells past it fall.
 
-The box of x is the reachable part of the section: the hull of the section
-points of short seeded walks on the terrain from the fixed point, widened by
-``pad`` of its size on each side.
+The mesh covers the reachable part of the section only: ``box_walks`` seeded
+walks of ``box_steps`` steps on the terrain from the fixed point give sample
+states; a mesh of n cells per layer takes n of them (spread through the
+sample) and walks each one step on every node, so layer j's cells are
+centred on reachable points (x', delta_j).  An image goes to the nearest
+centre of its layer (Voronoi cells in coordinates scaled by the sample's
+spread): cell mapping, first order in the cell size, and no cell off the
+reachable set (a box grid around a thin reachable set would put most of its
+cells where no walker goes).
 """
 
 from __future__ import annotations
@@ -34,8 +40,7 @@ class StepMapChain:
     """The chain problem (analysis/markov.py) of a walker on a terrain, from its integrated step map."""
 
 
-    def __init__(self, params, controller, terrain, nodes: int = 20, *, gait=None, pad: float = 0.1,
-                 box_walks: int = 200, box_steps: int = 30, bisections: int = 14, rtol: float = 1e-10,
+    def __init__(self, params, controller, terrain, nodes: int = 20, *, gait=None, box_walks: int = 200, box_steps: int = 30, bisections: int = 14, rtol: float = 1e-10,
                  atol: float = 1e-12, min_alpha: float = 0.01, t_max: float = 10.0, seed=0):
         from semifoot_gen.analysis.gait import find_gait
 
@@ -62,13 +67,33 @@ class StepMapChain:
         self.nodes, self.w = terrain.hermite(params, nodes)
         self.n_layers, self.bisections = int(nodes), int(bisections)
         self.names = tuple(self.model.section_names) + ("previous disturbance",)
-        self.default_mesh = (20, 40, 80) if self.model.n_section == 1 else (5, 7, 9)
+        self.default_mesh = (100, 200, 400)
         self.evaluations = 0
-        rng = np.random.default_rng(seed)
-        pts = self._reach(rng, box_walks, box_steps)
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        span = np.maximum(hi - lo, 1e-6 * np.maximum(1.0, np.abs(hi)))
-        self.lo, self.hi = lo - pad * span, hi + pad * span
+        self.rng = np.random.default_rng(seed)
+        self.sample = self._reach(self.rng, box_walks, box_steps)
+        pts = np.array([self.ground.section(y, d) for y, d in self.sample])
+        self.lo, self.hi = pts.min(axis=0), pts.max(axis=0)
+        self.scale = np.maximum(pts.std(axis=0), 1e-9 * np.maximum(1.0, np.abs(pts).max(axis=0)))
+
+    def mesh(self, n: int):
+        """n cells per layer: n sample states (spread evenly through the sample) walked one step on each node."""
+        from semifoot_gen.analysis.markov import PointMesh
+
+        order = np.random.default_rng(len(self.sample)).permutation(len(self.sample))
+        pick = order[np.linspace(0, len(order) - 1, min(int(n), len(order))).astype(int)]
+        Y = np.array([self.ground.full(*self._xd(self.sample[i])) for i in pick])
+        q = self.nodes.size
+        ok, Y1 = self.steps(np.repeat(Y, q, axis=0), np.tile(self.nodes, Y.shape[0]))
+        layers = []
+        for j in range(q):
+            rows = np.flatnonzero(ok[j::q]) * q + j
+            pts = np.array([self.ground.section(Y1[r], self.nodes[j]) for r in rows]).reshape(-1, self.model.n_section)
+            layers.append(pts[np.all(np.isfinite(pts), axis=1)])
+        return PointMesh(layers, self.scale)
+
+    def _xd(self, sample):
+        y, d = sample
+        return self.ground.section(y, d), d
 
     # ---------------------------------------------------------------- one step
     def steps(self, Y, deltas):
@@ -97,17 +122,18 @@ class StepMapChain:
         return bool(ok[0]), (Y1[0] if ok[0] else None)
 
     def _reach(self, rng, walks, steps):
+        """[(post-impact full state, the disturbance it landed on)] of seeded walks from the fixed point."""
         y0 = self.ground.full(self.x_star, self.mu)
         Y = np.tile(y0, (int(walks), 1))
-        pts = [self.x_star[None, :]]
+        out = [(y0, self.mu)]
         for _ in range(int(steps)):
             d = self.terrain.sample(self.params, Y.shape[0], rng)
             ok, Y1 = self.steps(Y, d)
             Y, d = Y1[ok], d[ok]
             if Y.shape[0] == 0:
                 break
-            pts.append(np.array([self.ground.section(y, di) for y, di in zip(Y, d)]))
-        return np.concatenate(pts)
+            out.extend(zip(Y, d))
+        return out
 
     # ---------------------------------------------------------------- the chain's rows
     def rows(self, Y):

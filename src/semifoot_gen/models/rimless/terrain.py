@@ -140,6 +140,11 @@ class ReducedChain:
         self.lo, self.hi = np.array([0.0]), np.array([hi])
         self.zmax = zmax
 
+    def mesh(self, n: int):
+        from semifoot_gen.analysis.markov import Mesh
+
+        return Mesh(self.lo, self.hi, (int(n),), 1)
+
     def image(self, s, g):
         a, k, c = self.a, self.k, self.c
         return c * c * (s + k * (1 - np.cos(g + a))) - k * (1 - np.cos(g - a))
