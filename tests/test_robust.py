@@ -177,3 +177,58 @@ def test_gsn_bad_input_is_named():
         gait_sensitivity_norm(p, Passive(), gait, "wind")
     with pytest.raises(InputError, match="indicator"):
         gait_sensitivity_norm(p, Passive(), gait, "slope", "elegance")
+
+
+def test_cli_mfpt_and_gsn_write_json_with_provenance(tmp_path):
+    import json
+
+    from semifoot_gen.cli.main import main as cli
+
+    out = tmp_path / "m.json"
+    assert cli(["mfpt", "--model", "rimless", "-p", "gamma=0.12", "--sigma", "0.05", "-o", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["data"]["method"] == "exact" and rec["data"]["mfpt"] > 10 and "provenance" in rec
+    direct = mfpt(RimlessParams(gamma=0.12), Passive(), slope_terrain(0.05)).mfpt
+    assert rec["data"]["mfpt"] == pytest.approx(direct, rel=1e-12)
+    out = tmp_path / "g.json"
+    assert cli(["gsn", "--model", "compass", "--controller", "passive", "-p", "gamma=0.05", "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["data"]["gsn"] > 0
+    assert cli(["mfpt", "--model", "rimless", "--sigma", "-1"]) == 2
+
+
+def _every_model():
+    from semifoot_gen.models import registry
+
+    return [m.name for m in registry.models()]
+
+
+@pytest.mark.parametrize("name", _every_model())
+def test_every_model_walks_on_terrain_or_says_why(name):
+    """Slope terrain runs for every model with a slope; height terrain runs or is one CapabilityError."""
+    from semifoot_gen import CapabilityError, WalkingError
+    from semifoot_gen.models.registry import model_named
+
+    from semifoot_gen import UVPDW
+
+    model = model_named(name)
+    ctrl = UVPDW(phi=0.015) if "uvpdw" in model.controllers else Passive()
+    params, ctrl = model.anchors(model.params_class(), ctrl)[0]  # the walker tests/test_models.py uses
+    gait = find_gait(params, ctrl)
+    assert gait.converged, gait.reason
+    run = simulate(params, ctrl, gait.state, steps=3, terrain=slope_terrain(0.0), seed=0)
+    flat = simulate(params, ctrl, gait.state, steps=3)
+    assert np.allclose(run.impacts.t, flat.impacts.t, rtol=1e-9, atol=1e-12)
+    if any(o.name == "scuff_tol" for o in model.options):
+        # known limitation (analysis/terrain.py): behind the stance foothold the ground is taken as the new
+        # plane, so a scuff-checking model's trailing foot starts below a steeper new plane
+        with pytest.raises(WalkingError, match="scuffed"):
+            simulate(params, ctrl, gait.state, steps=3, terrain=slope_terrain(1e-4), seed=0)
+        return
+    rough = simulate(params, ctrl, gait.state, steps=3, terrain=slope_terrain(1e-4), seed=0)
+    assert rough.disturbances.shape == (3,) and not np.allclose(rough.impacts.t, flat.impacts.t, rtol=0, atol=1e-13)
+    try:
+        simulate(params, ctrl, gait.state, steps=2, terrain=height_terrain(1e-4), seed=0)
+    except CapabilityError as exc:
+        assert "foothold_height" in str(exc)
+    except WalkingError:  # pragma: no cover
+        pytest.fail(f"the {name} model fell on 0.1 mm height terrain")

@@ -104,8 +104,9 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
             p.add_argument("-j", "--workers", type=int, default=None,
                            help="worker processes for the independent claims and figures (default: one per core)")
         p.set_defaults(func=cmds[name])
-    from semifoot_gen.cli import atlas as cli_atlas, shape as cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
+    from semifoot_gen.cli import atlas as cli_atlas, robust as cli_robust, shape as cli_shape  # atlas, optimise-foot, mfpt, gsn
 
     cli_atlas.register(sub)
     cli_shape.register(sub)
+    cli_robust.register(sub)
     return ap
