@@ -104,8 +104,8 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
             p.add_argument("-j", "--workers", type=int, default=None,
                            help="worker processes for the independent claims and figures (default: one per core)")
         p.set_defaults(func=cmds[name])
-    from semifoot_gen.cli import atlas, bifurcation, orbit, shape  # commands that register their own parsers
+    from semifoot_gen.cli import atlas, bifurcation, orbit, robust, shape  # commands that register their own parsers
 
-    for command in (atlas, shape, bifurcation, orbit):
+    for command in (atlas, shape, bifurcation, orbit, robust):
         command.register(sub)
     return ap
