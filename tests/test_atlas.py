@@ -188,6 +188,10 @@ def test_cli_resume_summary_plot_and_errors(reference, tmp_path, capsys):
     assert "chunk" in err and "\n" not in err
     assert cli.main(argv + ["--chunk", "4"]) == 0  # the same atlas: nothing left to compute, no cluster started
     assert "12 points (3 x 4: R x phi), " in capsys.readouterr().out
+    from test_cli_plots import assert_nontrivial_png
+
+    assert cli.main(argv + ["--chunk", "4", "-q", "--plot", str(tmp_path / "a.png")]) == 0  # --plot: the stability maps
+    assert_nontrivial_png(tmp_path / "a.png")
     png = tmp_path / "m.png"
     assert cli.main(["atlas-plot", "--store", str(path), "--x", "phi", "--y", "R", "--out", str(png)]) == 0
     assert png.stat().st_size > 10_000

@@ -35,6 +35,7 @@ _EXPORTS = {
     "semifoot_gen.analysis.arclength": ["Branch", "arclength"],
     "semifoot_gen.analysis.gaitmap": ["GaitMap", "gait_map"],
     "semifoot_gen.analysis.speed": ["SpeedDecomposition", "speed_decomposition"],
+    "semifoot_gen.reporting.animation": ["Animation", "animate"],
     "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}

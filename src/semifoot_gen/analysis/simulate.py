@@ -101,6 +101,8 @@ class Trajectory:
     min_clearance: float | None
     offsets: np.ndarray  # (steps + 1, 2) world (X, Z) of each step's stance frame origin [m]
     message: str
+    params: object = None  # the parameters of the run
+    controller: object = None  # its controller (Passive, UVPDW, ...)
 
     @property
     def ok(self) -> bool:
@@ -109,6 +111,12 @@ class Trajectory:
     @property
     def state(self) -> np.ndarray:
         return np.hstack([self.theta, self.dtheta])
+
+    def animate(self, path=None, **kw):
+        """The walk as an animation (reporting/animation.py ``animate``): inline in a notebook, or written to ``path``."""
+        from semifoot_gen.reporting.animation import animate
+
+        return animate(self, path, **kw)
 
 
 def events_of(model, EV) -> Events:
@@ -229,7 +237,7 @@ def _trajectory(eng, status, k, T, Y, MS, EV, steps, t_max) -> Trajectory:
     name = model.status_name(status)
     msg = _message(model, eng.controller, name, status, k, steps, T, Y, MS, t_max)
     return Trajectory(T, Y[:, :nd].copy(), Y[:, nd:].copy(), out[:, L.OUT_U].copy(), E, X, clr.copy(), seg.copy(),
-                      MS[:, 0].copy(), model.modes, name, k, imp, ev, scuffs, min_clear, off, msg)
+                      MS[:, 0].copy(), model.modes, name, k, imp, ev, scuffs, min_clear, off, msg, params, eng.controller)
 
 
 _WHY = {

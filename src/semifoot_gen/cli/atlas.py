@@ -103,6 +103,9 @@ def build(args):
 def cmd_atlas(args) -> int:
     from semifoot_gen import atlas
 
+    from semifoot_gen.cli import plots
+
+    plots.check(args)
     params, controller, axes = build(args)
     if args.workers is not None and args.scheduler is not None:
         raise InputError("--workers sizes the embedded cluster; with --scheduler the cluster has its own workers")
@@ -113,6 +116,7 @@ def cmd_atlas(args) -> int:
         exists, stable = np.asarray(ds.exists.values), np.asarray(ds.stable.values)
         print(f"atlas: {exists.size} points ({shape}: {' x '.join(axes)}), {int(exists.sum())} gaits, "
               f"{int(stable.sum())} stable; store {args.store}")
+    plots.atlas(args, ds, axes)
     return 0
 
 
@@ -150,6 +154,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, help="worker processes of the embedded cluster (default: one per core)")
     p.add_argument("--scheduler", metavar="ADDR", help="use the running Dask cluster at ADDR (tcp://host:8786)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--plot", metavar="PATH", type=Path, help="also draw the stability maps into PATH (.png, .pdf or .svg)")
     p.set_defaults(func=cmd_atlas)
 
     p = sub.add_parser("atlas-plot", help="maps of an atlas over two axes: existence, stability, speed, loss",

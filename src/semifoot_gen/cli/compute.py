@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from semifoot_gen.cli import args as A
+from semifoot_gen.cli import plots
 from semifoot_gen.cli.args import build_params, parse_range
 from semifoot_gen.errors import InputError
 from semifoot_gen.cli.common import MAP_BYTES_PER_POINT, SWEEP_BYTES_PER_POINT
@@ -62,6 +63,7 @@ def cmd_sweep(args) -> int:
         from semifoot_gen.cli.shape import cmd_shape_sweep
 
         return cmd_shape_sweep(args)
+    plots.check(args)
     params, R, alpha = _sweep_inputs(args)
     data = sweep_data(params, R, alpha, progress=not args.quiet)
     meta = outputs.provenance(params, kind="sv_sweep", grid={"R": R, "alpha": alpha},
@@ -75,6 +77,7 @@ def cmd_sweep(args) -> int:
     if not args.quiet:
         print(f"sweep: {R.size} x {alpha.size} grid, sigma1 in [{s1.min():.6g}, {s1.max():.6g}] kg m^2, "
               f"max |sigma2| {np.abs(data['sigma2']).max():.6g}; wrote {path}")
+    plots.sweep(args, data, "R", "alpha")
     return A.EXIT_OK
 
 
@@ -126,6 +129,7 @@ def cmd_gait(args) -> int:
     from semifoot_gen.reporting import outputs
     from semifoot_gen.analysis.gait import find_gait
 
+    plots.check(args)
     params, ctrl = _gait_inputs(args)
     gait = find_gait(params, ctrl)
     rec = gait_record(gait)
@@ -142,6 +146,7 @@ def cmd_gait(args) -> int:
         f"max|multiplier|={max_mult:.6g} residual={float(gait.residual):.3g}"
         + (f"; wrote {args.out}" if args.out is not None else "")
     )
+    plots.gait(args, params, ctrl, gait)
     return A.EXIT_OK if gait.converged else A.EXIT_FAILED
 
 
@@ -198,6 +203,7 @@ def cmd_gait_map(args) -> int:
     from semifoot_gen.analysis import gaitmap
     from semifoot_gen.analysis.gait import find_gait
 
+    plots.check(args)
     params, R, phi, ctrl = _gait_map_inputs(args)
     data = gait_map_data(params, R, phi, progress=not args.quiet, controller=ctrl)
     options = {"find_gait": {**_keyword_defaults(find_gait), **getattr(gaitmap, "MAP_FIND_DEFAULTS", {})},
@@ -208,4 +214,5 @@ def cmd_gait_map(args) -> int:
     if not args.quiet:
         print(f"gait-map: {R.size} x {phi.size} (R x phi): {int(data['exists'].sum())} gaits, "
               f"{int(data['stable'].sum())} stable; wrote {args.out}")
+    plots.gait_map(args, data, ctrl is not None)
     return A.EXIT_OK

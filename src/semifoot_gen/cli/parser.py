@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from semifoot_gen.cli import plots
 from semifoot_gen.cli.args import EXIT_CODES, PROG, UNITS, Parser, add_model_arg
 
 
@@ -31,6 +32,7 @@ def _add_compute(sub, fmt, cmds):
     p.add_argument("--alpha", metavar="RANGE", default="0:0.6:61", help="half inter-leg angles [rad], within [0, pi/2); default 0:0.6:61")
     p.add_argument("-o", "--out", type=Path, required=True, help="output file, .npz (arrays) or .csv (long table)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    plots.add(p, "contours of sigma1 and sigma2")
     p.set_defaults(func=cmds["sweep"])
 
     p = sub.add_parser("gait", help="period-1 gait (fixed point of the step map) and its stability",
@@ -43,6 +45,7 @@ def _add_compute(sub, fmt, cmds):
     p.add_argument("--phi", type=float, default=None,
                    help="virtual slope of UVPDW [rad], in (0, pi/4); default 0.015 (not allowed with --controller passive)")
     p.add_argument("-o", "--out", type=Path, help="write the gait to this .npz")
+    plots.add(p, "a stick diagram and the phase portrait of three steps")
     p.set_defaults(func=cmds["gait"])
 
     p = sub.add_parser("gait-map", help="UVPDW gaits over R x phi: existence, stability, speed, dissipation",
@@ -59,6 +62,7 @@ def _add_compute(sub, fmt, cmds):
                    "default 0.005:0.03:6")
     p.add_argument("-o", "--out", type=Path, required=True, help="output .npz")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    plots.add(p, "the stability map")
     p.set_defaults(func=cmds["gait_map"])
 
 
@@ -105,7 +109,9 @@ def build_parser(cmds: dict) -> argparse.ArgumentParser:
                            help="worker processes for the independent claims and figures (default: one per core)")
         p.set_defaults(func=cmds[name])
     from semifoot_gen.cli import atlas as cli_atlas, shape as cli_shape  # `semifoot atlas`, `atlas-plot`, `optimise-foot`
+    from semifoot_gen.cli import animate as cli_animate
 
     cli_atlas.register(sub)
     cli_shape.register(sub)
+    cli_animate.register(sub)
     return ap

@@ -35,6 +35,8 @@ def cmd_shape_sweep(args) -> int:
     from semifoot_gen.analysis.shape import shape_sweep
 
     problems = A.output_file_problems(args.out, (".npz", ".csv"))
+    if args.plot is not None:
+        problems += A.output_file_problems(args.plot, (".png", ".pdf", ".svg"), "--plot")
     axes = _axes(args.axis, problems)
     if args.R is not None:
         problems.append("--R and --axis do not mix: give R as --axis R=RANGE")
@@ -71,6 +73,9 @@ def cmd_shape_sweep(args) -> int:
     if not args.quiet:
         s1 = data["sigma1"]
         print(f"sweep: {n1} x {n2} = {s1.shape[0]} x {s1.shape[1]}, sigma1 in [{s1.min():.6g}, {s1.max():.6g}] kg m^2; wrote {path}")
+    from semifoot_gen.cli import plots
+
+    plots.sweep(args, {**data, n1: axes[n1], n2: axes[n2]}, n1, n2)
     return A.EXIT_OK
 
 

@@ -152,6 +152,8 @@ class HybridModel:
                     to continue from when the target's own guesses fail
     options         model-specific simulation options (ModelOption)
     links           landmark pairs (kernels' POINT_NAMES) drawn as the model's stick figure
+    drawing         :class:`~semifoot_gen.models.drawing.Drawing`: the feet's outlines, point masses and link
+                    sides an animation draws (None: the links alone)
     check_state     model-specific checks of a start state (raises InputError), or None
     walk_problems   params -> list of reasons these parameters cannot walk, or None
     capabilities    name -> implementation (impact_matrix, heel_strike, knee_strike, ...)
@@ -192,6 +194,7 @@ class HybridModel:
     exports: dict = dataclasses.field(default_factory=dict)
     default: bool = False
     links: tuple = ()  # (point, point) name pairs drawn as the stick figure (figures/gait.py)
+    drawing: object = None  # models/drawing.py Drawing (reporting/animation.py)
     check_state: Callable | None = None  # extra checks of a start state (raises InputError)
     walk_problems: Callable | None = None  # params -> reasons the model cannot walk (e.g. massless legs)
     capabilities: dict = dataclasses.field(default_factory=dict)

@@ -38,6 +38,7 @@ from semifoot_gen.models.compass.impact import heel_strike_core
 from semifoot_gen.models._starts import TABLE_I_STARTS, section_starts
 from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational, two_leg_half_angle
 from semifoot_gen.models.compass.params import CompassParams
+from semifoot_gen.models.drawing import STANCE, SWING, Drawing, round_feet
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
 HALF_PI = 0.5 * math.pi
@@ -353,6 +354,8 @@ MODEL = HybridModel(
     geometry=GEOMETRY,
     map_axes=MAP_AXES,
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
+    drawing=Drawing((STANCE, SWING), round_feet("R", ((STANCE, "stance_foot", 0), (SWING, "swing_foot", 1))),
+                    ("hip", "stance_mass", "swing_mass")),
     capabilities={
         "heel_strike": _heel_strike,
         "contact_force": True,

@@ -61,6 +61,7 @@ from semifoot_gen.models.convex.jac import (
     flow_jac, flow_jac_wide, jump_jac, jump_jac_wide, section_jac, section_jac_wide,
 )
 from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational, two_leg_half_angle
+from semifoot_gen.models.drawing import Drawing
 
 
 def rhs(mode, t, y, p, c, dy):
@@ -148,6 +149,12 @@ def output(mode, t, y, p, c, out):
     return 0
 
 
+def _sole_outlines(theta, points, params, names):
+    from semifoot_gen.models.convex.sole_figure import sole_outlines
+
+    return sole_outlines(theta, points, params, names)
+
+
 def event_kind(mode, code) -> str:
     """Name of the event of a record (its mode and aux[5] code)."""
     return {EV_TOE: "toe_pivot", EV_HEEL: "heel_pivot", EV_ROLL: "sole_roll", EV_ARMED: "guard_armed"}.get(int(code), "heel_strike")
@@ -177,6 +184,7 @@ MODEL = HybridModel(
     geometry=StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (2, 3)),
     map_axes=MapAxes(("rho0", 0.0, lambda p: 0.9 * p.l, 10), ("phi", 0.005, 0.03, 6)),
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
+    drawing=Drawing((None, None), _sole_outlines, ("hip", "stance_mass", "swing_mass")),
     capabilities=INFO.capabilities(),
     event_kind=event_kind,
     landmarks=INFO.landmarks,

@@ -44,3 +44,22 @@ def plot_soles(feet, stem, title: str = "") -> list:
     return save(fig, stem)
 
 
+
+
+def sole_outlines(theta, points, params, names) -> list:
+    """Both legs (hip to the leg's end l d) and their soles at their true shape, in the frame of ``points``.
+
+    The links of the model end at the sole point that touches, not at the leg's end, so the legs are drawn here
+    (models/drawing.py Drawing.outlines).
+    """
+    from semifoot_gen.models.drawing import STANCE, SWING, leg_frame
+
+    c = sole_curve(params, 61)
+    hip = points[names.index("hip")]
+    out = []
+    for side, angle in ((STANCE, theta[0]), (SWING, theta[1])):
+        d, f = leg_frame(float(angle))
+        curve = hip + c[:, :1] * f - c[:, 1:] * d
+        out.append((side, np.vstack([hip, hip + params.l * d])))
+        out.append((side, np.vstack([curve, curve[:1]])))
+    return out

@@ -47,6 +47,7 @@ from semifoot_gen.models.kneed import knee_strike as ks
 from semifoot_gen.models.compass import impact as two_link
 from semifoot_gen.models.compass.impact import heel_strike_core
 from semifoot_gen.models.kneed.params import KneedParams
+from semifoot_gen.models.drawing import STANCE, SWING, Drawing, round_feet
 from semifoot_gen.models.kneed.flow import (  # noqa: F401  (hip_torque, accel: part of this model's API)
     FREE, LOCKED, NP, RESET_SINGULAR, TH1, TH2, TH3, W1, W2, W3, accel, hip_torque, next_free,
 )
@@ -207,6 +208,8 @@ MODEL = HybridModel(
     geometry=StepGeometry("stance_foot", "swing_foot", two_leg_half_angle(TH1, TH2), (2, 3)),
     map_axes=MapAxes(("R", 0.0, lambda p: 0.9 * p.l3, 10), ("phi", 0.005, 0.03, 6)),
     links=(("stance_foot", "stance_knee"), ("stance_knee", "hip"), ("hip", "swing_knee"), ("swing_knee", "swing_foot")),
+    drawing=Drawing((STANCE, STANCE, SWING, SWING), round_feet("R", ((STANCE, "stance_foot", 0), (SWING, "swing_foot", 2))),
+                    ("hip", "stance_mass", "thigh_mass", "shank_mass")),
     capabilities={
         "heel_strike": ks.kneed_heel_strike,
         "knee_strike": ks.knee_strike,

@@ -37,6 +37,7 @@ from semifoot_gen.hybrid import variational as V
 from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, Variational
 from semifoot_gen.models.rimless.kernels import K
 from semifoot_gen.models.rimless.params import RimlessParams
+from semifoot_gen.models.drawing import BODY, Drawing, spoke_ring
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
 TH, W = K.X_THETA, K.X_DTHETA
@@ -254,6 +255,7 @@ MODEL = HybridModel(
     geometry=GEOMETRY,
     map_axes=MAP_AXES,
     links=(("stance_contact", "hub"), ("hub", "next_contact")),
+    drawing=Drawing((BODY, None), spoke_ring("hub", "n", "l", "R"), ("hub",)),  # the ring draws the next spoke
     capabilities={"contact_force": True, "clearance": True, "trailing_foot_velocity": trailing_velocity},
     description="rimless wheel with arc-ended spokes (McGeer 1990), passive",
 )

@@ -33,6 +33,7 @@ from semifoot_gen.models.base import Flow, HybridModel, MapAxes, StepGeometry, V
 from semifoot_gen.models.simplest import impact
 from semifoot_gen.models.simplest.kernels import K
 from semifoot_gen.models.simplest.params import SimplestParams
+from semifoot_gen.models.drawing import STANCE, SWING, Drawing, round_feet
 
 NP = K.N_PARAMS  # the engine vector is [params (NP), impact params (NP)]
 HALF_PI = 0.5 * math.pi
@@ -281,6 +282,8 @@ MODEL = HybridModel(
     R_max=lambda params: params.l,
     controllers=("passive",),
     links=(("stance_foot", "hip"), ("hip", "swing_foot")),
+    drawing=Drawing((STANCE, SWING), round_feet("R", ((STANCE, "stance_foot", 0), (SWING, "swing_foot", 1))),
+                    ("hip", "stance_foot", "swing_foot")),
     capabilities={"contact_force": True, "clearance": True, **impact.capabilities()},
     description="the simplest walking model (Garcia et al. 1998) with feet of radius R: m/M -> 0 of the compass",
 )
