@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test derive check-generated bench clean
+.PHONY: run test docs derive check-generated bench clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ run: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+## the documentation site into docs/_build/html (notebooks executed, cached; warnings are errors)
+docs: $(STAMP)
+	$(VENV)/bin/sphinx-build -W --keep-going -b html docs docs/_build/html
+
 ## re-derive the kernels into generated/ (deterministic; < 60 s)
 derive: $(STAMP)
 	$(PY) -m derive
@@ -35,4 +39,4 @@ bench: $(STAMP)
 	$(PY) bench/run.py
 
 clean:
-	rm -rf $(VENV) out build dist src/*.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) out build dist docs/_build docs/examples docs/reference/api.md docs/reference/generated src/*.egg-info .pytest_cache .hypothesis

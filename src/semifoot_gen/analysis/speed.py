@@ -34,6 +34,13 @@ from semifoot_gen.errors import InputError
 
 @dataclasses.dataclass(frozen=True)
 class SpeedDecomposition:
+    """The four gait families of speed_decomposition over the foot radius R [m] (module docstring).
+
+    speed_* [m/s] (NaN where no gait), loss_* |Delta E_hs| per step [J], frac_* that loss over the pre-impact
+    kinetic energy, stable_* (bool) for the full, stance-only and collision-only walkers over R; *_base the
+    reference walker with R = R_ref [m] everywhere.
+    """
+
     R: np.ndarray
     R_ref: float
     speed_full: np.ndarray  # [m/s], NaN where no gait
