@@ -1,4 +1,4 @@
-"""Every ```python block of README.md runs as written.
+"""Every ```python block of README.md and of every page under docs/ (docs/**/*.md) runs as written.
 
 Each block runs alone in a fresh interpreter (``python -c``, so Dask's spawned
 workers do not re-import it) in a temporary folder, so files a snippet writes
@@ -18,7 +18,10 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+# README.md first, then the site's pages (the user guides moved there from the README); docs/_build is output
+PAGES = [README] + sorted(p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts)
 TIMEOUT = 300  # s per snippet (a cold numba cache compiles for up to a minute)
 FENCE = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
 SKIP = re.compile(r"<!--\s*snippet:\s*skip\s*(?:\((.*?)\))?\s*-->\s*$", re.S)
@@ -36,11 +39,13 @@ def snippets(text: str) -> list[tuple[int, str, str | None]]:
     return out
 
 
-BLOCKS = snippets(README.read_text(encoding="utf-8"))
+BLOCKS = [(page.relative_to(ROOT).as_posix(), *b) for page in PAGES for b in snippets(page.read_text(encoding="utf-8"))]
 
 
-def test_the_readme_has_python_snippets():
-    assert BLOCKS, f"no ```python block found in {README}"
+def test_the_readme_and_the_guides_have_python_snippets():
+    assert any(b[0] == "README.md" for b in BLOCKS), f"no ```python block found in {README}"
+    for guide in ("quickstart", "heel-strike", "walking", "derivatives", "atlases", "convex-feet"):
+        assert any(guide in b[0] for b in BLOCKS), f"no ```python block found in docs/**/{guide}.md"
 
 
 def test_snippet_parser():
@@ -48,15 +53,15 @@ def test_snippet_parser():
     assert snippets(text) == [(2, "a = 1\n", None), (6, "b\n", "needs a cluster")]
 
 
-@pytest.mark.parametrize("line,code,skip", BLOCKS, ids=[f"README.md:{b[0]}" for b in BLOCKS])
-def test_readme_snippet_runs(line, code, skip, tmp_path):
+@pytest.mark.parametrize("page,line,code,skip", BLOCKS, ids=[f"{b[0]}:{b[1]}" for b in BLOCKS])
+def test_readme_snippet_runs(page, line, code, skip, tmp_path):
     if skip is not None:
-        pytest.skip(f"README.md:{line}: {skip}")
+        pytest.skip(f"{page}:{line}: {skip}")
     env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONWARNINGS": "ignore"}
     try:
         res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True,
                              timeout=TIMEOUT, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
-        pytest.fail(f"README.md:{line}: the snippet did not finish in {TIMEOUT} s:\n{code}")
-    assert res.returncode == 0, (f"README.md:{line}: the snippet fails (exit {res.returncode}):\n{code}\n"
+        pytest.fail(f"{page}:{line}: the snippet did not finish in {TIMEOUT} s:\n{code}")
+    assert res.returncode == 0, (f"{page}:{line}: the snippet fails (exit {res.returncode}):\n{code}\n"
                                  f"--- stderr (last 3000 characters) ---\n{res.stderr[-3000:]}")
