@@ -1,8 +1,9 @@
 """The documentation site builds with warnings as errors; every public name is documented; its pages render.
 
 The build here does not execute the notebooks (tests/test_notebooks.py runs them; `make docs` renders their
-outputs): it checks every page, cross-reference, toctree and docstring.  Measured on the 2-core machine:
-about 30 s from scratch (the notebook-executing `make docs` build: see docs/README.md).
+outputs): it checks every page, cross-reference, toctree and docstring.  Measured on the 2-core machine
+(shared, loaded): this build 25-85 s from scratch; `make docs` with the five notebooks executed 157 s from
+scratch, 18 s again with the notebooks' outputs cached.
 """
 
 from __future__ import annotations
