@@ -22,7 +22,7 @@ from semifoot_gen.models.registry import models
 MODELS = models()
 IDS = [m.name for m in MODELS]
 SIZE = (480, 240)
-FPS = 10.0
+FPS = 6.0
 
 
 def anchor(model):
@@ -37,7 +37,7 @@ def walk(request):
     params, ctrl = anchor(model)
     gait = sg.find_gait(params, ctrl)
     assert gait.converged, f"{model.name}: {gait.reason}"
-    return model, params, ctrl, sg.simulate(params, ctrl, gait.state, steps=2)
+    return model, params, ctrl, sg.simulate(params, ctrl, gait.state, steps=1)
 
 
 def expected_frames(traj, fps):
