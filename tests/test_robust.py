@@ -232,3 +232,29 @@ def test_every_model_walks_on_terrain_or_says_why(name):
         assert "foothold_height" in str(exc)
     except WalkingError:  # pragma: no cover
         pytest.fail(f"the {name} model fell on 0.1 mm height terrain")
+
+
+def test_basin_contains_its_fixed_point_and_its_boundary_is_confirmed_by_simulate():
+    from semifoot_gen.analysis.basin import FELL, REACHED, basin
+
+    p = CompassParams(gamma=math.radians(3.0))
+    gait = find_gait(p, Passive())
+    b = basin(p, Passive(), gait, plane=("theta1", "dtheta1"), grid=(9, 9), max_steps=150)
+    assert b.outcome[4, 4] == REACHED  # the centre cell is the fixed point itself
+    assert 0 < b.area < np.prod([2 * h for h in b.half_widths]) and 0 < b.disc_radius <= 1
+    eng = prepare(p, Passive())
+    checked = 0
+    for i in range(9):
+        for j in range(9):
+            nb = b.outcome[max(i - 1, 0) : i + 2, max(j - 1, 0) : j + 2]
+            if not (np.any(nb == REACHED) and np.any(nb == FELL)) or b.outcome[i, j] not in (FELL, REACHED):
+                continue
+            y0 = eng.model.full_state(b.cell_state((i, j)), eng.p)
+            run = simulate(p, Passive(), y0, steps=int(b.steps[i, j]) + 5, check=False)
+            if b.outcome[i, j] == FELL:
+                assert not run.ok and run.steps == b.steps[i, j]
+            else:
+                x_end = eng.model.section_point(run.events.state_plus[-1], eng.p)
+                assert run.ok and np.allclose(x_end, b.fixed_point, rtol=0, atol=1e-5)
+            checked += 1
+    assert checked >= 4
