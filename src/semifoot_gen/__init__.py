@@ -38,6 +38,7 @@ _EXPORTS = {
     "semifoot_gen.analysis.terrain": ["Terrain", "height_terrain", "slope_terrain"],
     "semifoot_gen.analysis.mfpt": ["MFPTResult", "MonteCarloMFPT", "mfpt", "mfpt_monte_carlo"],
     "semifoot_gen.analysis.gsn": ["GSN", "gait_sensitivity_norm"],
+    "semifoot_gen.analysis.basin": ["Basin", "basin"],
     "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
