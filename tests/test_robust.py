@@ -194,6 +194,11 @@ def test_cli_mfpt_and_gsn_write_json_with_provenance(tmp_path):
     assert cli(["gsn", "--model", "compass", "--controller", "passive", "-p", "gamma=0.05", "-o", str(out)]) == 0
     assert json.loads(out.read_text())["data"]["gsn"] > 0
     assert cli(["mfpt", "--model", "rimless", "--sigma", "-1"]) == 2
+    out = tmp_path / "b.json"
+    assert cli(["basin", "--model", "compass", "--controller", "passive", "-p", "gamma=0.05", "--grid", "5",
+                "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["data"]["outcome"][2][2] == 1 and out.with_suffix(".png").exists()
+    assert cli(["basin", "--model", "compass", "--controller", "passive", "-p", "gamma=0.05", "--plane", "x,y"]) == 2
 
 
 def _every_model():

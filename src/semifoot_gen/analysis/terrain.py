@@ -17,7 +17,7 @@ Two kinds (:class:`Terrain`):
             Limitation: the clearance of the trailing foot is measured
             against the new plane also behind the stance foothold (where the
             real ground is the old plane), so a model that checks scuffing
-            (the kneed walker) sees its trailing foot under a steeper new plane
+            (a walker with knees here) sees its trailing foot under a steeper new plane
             at the start of the step and stops with "foot_scuffs".
 ``height``  foothold k+1 is raised by h_k [m] above foothold k, along the
             ground's normal (the stance frame's Z; vertical on level ground).

@@ -1,4 +1,4 @@
-"""`semifoot mfpt` and `semifoot gsn`: robustness of a walker's gait on rough ground (JSON with provenance)."""
+"""`semifoot mfpt`, `semifoot gsn`, `semifoot basin`: robustness of a walker's gait on rough ground (JSON with provenance)."""
 
 from __future__ import annotations
 
@@ -114,8 +114,34 @@ def cmd_gsn(args) -> int:
     return A.EXIT_OK
 
 
+def cmd_basin(args) -> int:
+    from semifoot_gen.analysis.basin import basin
+    from semifoot_gen.analysis.gait import find_gait
+    from semifoot_gen.errors import InputError
+
+    params, ctrl = _inputs(args)
+    gait = find_gait(params, ctrl)
+    if not gait.converged:
+        print(f"basin: no gait ({gait.reason or gait.status})")
+        return A.EXIT_FAILED
+    try:
+        b = basin(params, ctrl, gait, plane=tuple(int(v) if v.strip().isdigit() else v.strip() for v in args.plane.split(",")), grid=(args.grid, args.grid),
+                  max_steps=args.max_steps)
+    except InputError as exc:
+        raise CLIError(str(exc)) from None
+    data = {"plane": list(b.plane), "axes": [a.tolist() for a in b.axes], "outcome": b.outcome.tolist(),
+            "steps": b.steps.tolist(), "area": b.area, "disc_radius": b.disc_radius,
+            "fixed_point": b.fixed_point.tolist()}
+    fig = ""
+    if args.out is not None:
+        fig = f"; figure {b.plot(args.out.with_suffix('.png'))}"
+    print(f"basin ({', '.join(b.plane)}): area {b.area:.6g}, inscribed disc {b.disc_radius:.4g} (scaled)"
+          + _write(args, params, ctrl, "basin", data) + fig)
+    return A.EXIT_OK
+
+
 def register(sub) -> None:
-    """Add `mfpt` and `gsn` to the `semifoot` subparsers ``sub``."""
+    """Add `mfpt`, `gsn` and `basin` to the `semifoot` subparsers ``sub``."""
     fmt = argparse.RawDescriptionHelpFormatter
     p = sub.add_parser("mfpt", help="mean first-passage time (steps before a fall) on stochastic terrain",
                        description="Markov chain of the step map on stochastic ground (one normal disturbance per "
@@ -138,3 +164,11 @@ def register(sub) -> None:
     p.add_argument("--indicator", choices=("step_time", "step_length", "speed"), action="append",
                    help="repeatable; default step_time")
     p.set_defaults(func=cmd_gsn)
+    p = sub.add_parser("basin", help="basin of attraction of the period-1 gait on a slice of the section",
+                       description="Cell mapping on a 2-D slice of the Poincare section through the fixed point: "
+                       "each cell walks until it falls, reaches the gait or runs out of steps.", formatter_class=fmt)
+    _common(p)
+    p.add_argument("--plane", default="0,1", help="two section coordinates (names or indices), default 0,1")
+    p.add_argument("--grid", type=int, default=41, help="cells per axis; default 41")
+    p.add_argument("--max-steps", type=int, default=200, help="steps per cell; default 200")
+    p.set_defaults(func=cmd_basin)
