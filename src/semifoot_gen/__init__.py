@@ -42,6 +42,7 @@ _EXPORTS = {
     "semifoot_gen.analysis.mfpt": ["MFPTResult", "MonteCarloMFPT", "mfpt", "mfpt_monte_carlo"],
     "semifoot_gen.analysis.gsn": ["GSN", "gait_sensitivity_norm"],
     "semifoot_gen.reporting.animation": ["Animation", "animate"],
+    "semifoot_gen.analysis.basin": ["Basin", "basin"],
     "semifoot_gen.atlases": ["ATLAS_FIND_DEFAULTS", "atlas", "atlas_plot", "open_atlas", "warm_cluster"],
     "semifoot_gen.atlases.orbit": ["open_orbit", "orbit_diagram"],
     "semifoot_gen.atlases.orbit_plot": ["orbit_plot"],
