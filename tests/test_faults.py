@@ -253,13 +253,14 @@ def chunks_done(store: Path) -> int:
 
 
 def _kill_a_worker_once_chunks_run(proc, store):
-    """SIGKILL one worker right after the first chunk is in: the other two chunks are running then."""
+    """SIGKILL the workers right after the first chunk is in: the other chunks are running or queued then."""
     deadline = time.monotonic() + 180
     while chunks_done(store) < 1 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     pids = worker_pids(proc.pid)
     assert pids and chunks_done(store) < 3, "no worker process left to kill, or the run was over"
-    os.kill(pids[0], signal.SIGKILL)
+    for pid in pids:  # every worker: whichever runs a chunk now loses it
+        os.kill(pid, signal.SIGKILL)
 
 
 def test_a_killed_dask_worker_changes_nothing_and_a_second_writer_is_refused(reference, tmp_path):
@@ -463,6 +464,6 @@ def test_a_map_that_produces_nothing_says_what_it_waits_for(monkeypatch, capsys)
     from semifoot_gen import gait_map
 
     monkeypatch.setenv("SEMIFOOT_LIVENESS_SECONDS", "0.05")
-    gait_map(CompassParams(), [0.3], [0.01, 0.015], progress=True, workers=1)
+    gait_map(CompassParams(), [0.3], np.linspace(0.005, 0.045, 12), progress=True, workers=1)
     err = capsys.readouterr().err
     assert "gait map: nothing finished for" in err and "waiting for the rows at R = 0.3" in err

@@ -273,7 +273,9 @@ def save_npz(path, arrays: dict, meta: dict) -> Path:
             info = zipfile.ZipInfo(name + ".npy", date_time=ZIP_EPOCH)
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
-            zf.writestr(info, blobs[name])
+            with zf.open(info, "w") as member:  # in pieces: Ctrl-C / SIGTERM is handled between them
+                for i in range(0, len(blobs[name]), 1 << 20):
+                    member.write(blobs[name][i : i + (1 << 20)])
     return path
 
 
