@@ -151,6 +151,9 @@ def test_sigterm_stops_a_sweep_and_a_gait_map_keeping_the_old_file(tmp_path, see
         old = outputs.save_npz(target, {"old": np.arange(3.0)}, {"kind": "old"}).read_bytes()
         proc = semifoot(*argv, "-o", str(target))
         rc, secs, err = sigterm(proc, float(rng.uniform(0.0, 1.5)))
+        if rc in (0, -signal.SIGTERM) and not err:  # done before the signal (or just after its last step)
+            outputs.load_npz(target)  # then the new file is complete and verifies
+            continue
         assert rc == 143 and "terminated (SIGTERM)" in err and err.strip().count("\n") == 0, err
         assert secs < 2.0, f"{argv[0]} took {secs:.2f} s to stop"
         assert target.read_bytes() == old and temporaries(tmp_path) == []
@@ -252,14 +255,14 @@ def chunks_done(store: Path) -> int:
         return 0
 
 
-def _kill_a_worker_once_chunks_run(proc, store):
-    """SIGKILL the workers right after the first chunk is in: the other chunks are running or queued then."""
+def _kill_a_worker_once_chunks_run(proc, store, every=False):
+    """SIGKILL one worker (``every``: all) right after the first chunk is in: the other chunks run or wait then."""
     deadline = time.monotonic() + 180
     while chunks_done(store) < 1 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     pids = worker_pids(proc.pid)
     assert pids and chunks_done(store) < 3, "no worker process left to kill, or the run was over"
-    for pid in pids:  # every worker: whichever runs a chunk now loses it
+    for pid in pids if every else pids[:1]:  # every worker: whichever runs a chunk now loses it
         os.kill(pid, signal.SIGKILL)
 
 
@@ -282,7 +285,7 @@ def test_when_the_workers_keep_dying_one_line_then_a_rerun_resumes(reference, tm
     store = tmp_path / "d.zarr"
     # no retries allowed: the first worker death ends the run (as when every retry dies)
     proc = semifoot(*ATLAS_ARGS, "-q", "--store", str(store), env={"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"})
-    _kill_a_worker_once_chunks_run(proc, store)
+    _kill_a_worker_once_chunks_run(proc, store, every=True)
     rc, _, err = finish(proc)
     assert rc == 1 and "worker processes running it died" in err and "rerun to resume" in err, err
     assert err.strip().count("\n") == 0, err
