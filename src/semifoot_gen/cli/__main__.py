@@ -2,7 +2,7 @@
 
 import sys
 
-from semifoot_gen.cli.main import main
+from semifoot_gen.cli.entry import main
 
 if __name__ == "__main__":
     sys.exit(main())

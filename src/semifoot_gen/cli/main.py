@@ -1,4 +1,4 @@
-"""The ``semifoot`` command line (console script, pyproject.toml: semifoot_gen.cli:main).
+"""The ``semifoot`` command line (console script semifoot_gen.cli.entry:main, which answers SIGTERM while this imports).
 
     semifoot [--debug] derive [--check]        re-derive generated/ (same as `make derive`)
     semifoot sweep  [-p NAME=VALUE ...] [--params FILE.toml] [--R A:B:N] [--alpha A:B:N] -o out.npz|out.csv
