@@ -20,7 +20,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
-# README.md first, then the site's pages (the user guides moved there from the README); docs/_build is output
+# README.md first, then the site's pages (the user guides moved there from the README); the build output (_build) is not a page
 PAGES = [README] + sorted(p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts)
 TIMEOUT = 300  # s per snippet (a cold numba cache compiles for up to a minute)
 FENCE = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)

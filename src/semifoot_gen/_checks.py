@@ -112,7 +112,12 @@ def grid_points(*axes) -> int:
     """The number of points of the grid axes[0] x axes[1] x ..., read from the axes' sizes (nothing is converted)."""
     n = 1
     for a in axes:
-        n *= int(np.size(a)) if not isinstance(a, (str, bytes)) else 1
+        if isinstance(a, (str, bytes)):
+            continue
+        try:
+            n *= int(np.size(a))
+        except (ValueError, TypeError):  # ragged or odd input: its own check names it after this estimate
+            n *= len(a) if hasattr(a, "__len__") else 1
     return n
 
 

@@ -28,6 +28,11 @@ _stop = threading.Event()
 _AT_EXIT = []  # cleanups exit_now runs (the interpreter's atexit handlers are skipped)
 
 
+# multiprocessing's resource tracker (its own process, started from this environment) removes the semaphores of
+# a pool cut short by SIGTERM and warns that it did: that is the cleanup working, not a second line for the user
+_QUIET_TRACKER = "ignore:resource_tracker:UserWarning"
+
+
 class Terminated(KeyboardInterrupt):
     """The process received SIGTERM; handled like Ctrl-C, but the command exits with 143."""
 
@@ -57,11 +62,17 @@ def terminate_as_interrupt():
         return
     old = signal.signal(signal.SIGTERM, _handler)
     _stop.clear()
+    warnings_before = os.environ.get("PYTHONWARNINGS")
+    os.environ["PYTHONWARNINGS"] = ",".join(filter(None, [warnings_before, _QUIET_TRACKER]))
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, old)
         _stop.clear()
+        if warnings_before is None:
+            os.environ.pop("PYTHONWARNINGS", None)
+        else:
+            os.environ["PYTHONWARNINGS"] = warnings_before
 
 
 def at_exit_now(fn) -> None:
