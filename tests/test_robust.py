@@ -263,3 +263,16 @@ def test_basin_contains_its_fixed_point_and_its_boundary_is_confirmed_by_simulat
                 assert run.ok and np.allclose(x_end, b.fixed_point, rtol=0, atol=1e-5)
             checked += 1
     assert checked >= 4
+
+
+def test_compass_height_terrain_chain_agrees_with_its_monte_carlo():
+    """The generic chain against the walker's own Monte Carlo (independent: seeded walks of the step map, no mesh),
+    within 3 standard errors at every mesh size, for the compass on 5 mm height terrain (3 deg, R = 0.3 m)."""
+    p = CompassParams(gamma=math.radians(3.0), R=0.3)
+    terrain = height_terrain(0.005)
+    mc = mfpt_monte_carlo(p, Passive(), terrain, runs=3000, max_steps=2000, seed=11)
+    assert mc.censored == 0
+    res = mfpt(p, Passive(), terrain, mesh=(50, 100), nodes=8, box_walks=100)
+    assert res.method == "step_map" and res.converged, res.convergence
+    for cells, value, _ in res.convergence:
+        assert abs(value - mc.mfpt) <= 3 * mc.se, (cells, value, mc.mfpt, mc.se)

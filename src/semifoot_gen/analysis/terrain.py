@@ -84,6 +84,17 @@ class Terrain:
         z, w = np.polynomial.hermite_e.hermegauss(int(n))
         return self.mean_of(params) + self.sigma * z, w / w.sum()
 
+    def quantiles(self, params, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(nodes, weights) of n equal-probability cells of this normal: node i at the CDF midpoint (i + 1/2) / n.
+
+        Node i stands for the disturbances of its CDF cell [i/n, (i+1)/n] (weight 1/n): the midpoint rule in
+        probability, whose cell edges are where a landing boundary's mass is split (analysis/terrain_chain.py).
+        """
+        from scipy.special import ndtri
+
+        n = int(n)
+        return self.mean_of(params) + self.sigma * ndtri((np.arange(n) + 0.5) / n), np.full(n, 1.0 / n)
+
     def describe(self) -> str:
         unit = UNITS[self.kind]
         mean = "the slope of the parameters" if self.mean is None and self.kind == "slope" else f"{self.mean or 0.0:g} {unit}"

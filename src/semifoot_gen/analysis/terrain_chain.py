@@ -3,14 +3,16 @@
 A walker just after landing is its section point x plus the disturbance of
 the step it landed from (the ground it stands on: the slope under it, or the
 height of the foothold it stepped up to), which fixes the full state
-(``Ground.full``).  The chain's layers are the n Gauss-Hermite nodes of the
-disturbance: a state (x, delta_j) walks one step on each node delta_i and
+(``Ground.full``).  The chain's layers are n equal-probability nodes of the
+disturbance (CDF midpoints, ``Terrain.quantiles``; each node stands for its
+CDF cell, so a bisected boundary splits a cell's mass consistently): a state (x, delta_j) walks one step on each node delta_i and
 lands at (x', delta_i) with probability w_i.  Between neighbouring nodes
 whose steps differ (one lands, one falls), the landing boundary is found by
 bisection and the node's mass is moved to it, so the fall probability decided
 by the disturbance just drawn is exact to the bisection (not quantised to the
 node weights).  A fall decided by the state alone (it cannot complete the next
-step on any ground) is resolved by the mesh: cells past it fall.
+step on any probe ground) is bisected too: that mass lands (one step) and
+leaves the chain, so it is not quantised to the node weights either.
 
 The mesh covers the reachable part of the section only: ``box_walks`` seeded
 walks of ``box_steps`` steps on the terrain from the fixed point give sample
@@ -64,7 +66,7 @@ class StepMapChain:
             raise WalkingError(f"no gait on the mean ground to start from: {gait.reason or gait.status}", gait)
         self.gait = gait
         self.x_star = self.model.section_point(full_state(self.model, gait.state), self.ground.vectors(self.mu)[0])
-        self.nodes, self.w = terrain.hermite(params, nodes)
+        self.nodes, self.w = terrain.quantiles(params, nodes)
         self.n_layers, self.bisections = int(nodes), int(bisections)
         self.names = tuple(self.model.section_names) + ("previous disturbance",)
         self.default_mesh = (100, 200, 400)
@@ -97,7 +99,12 @@ class StepMapChain:
 
     # ---------------------------------------------------------------- one step
     def steps(self, Y, deltas):
-        """(landed (N,), post-impact full states (N, n)) of one step from each row of Y on its ground."""
+        """(landed (N,), post-impact full states (N, n)) of one step from each row of Y on its ground.
+
+        A landing counts only if the full state rebuilt from its section point is finite: a walker stepping up
+        onto a foothold can strike it with its legs together, a state the section cannot hold (a trip), which
+        is a fall here, in the chain and in the Monte Carlo alike (the chain walks from rebuilt states).
+        """
         Y = np.ascontiguousarray(Y, float)
         N = Y.shape[0]
         if N == 0:
@@ -114,7 +121,10 @@ class StepMapChain:
         st, Y1, _ = step_batch(*self.eng.funcs, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, Y, P, C, self.eng.opts,
                                self.model.n_aux)
         self.evaluations += N
-        return (st == L.WALKED) & ~bad, Y1
+        ok = (st == L.WALKED) & ~bad
+        for r in np.flatnonzero(ok):  # a landing the section cannot hold (legs together on a step up) is a fall
+            ok[r] = np.all(np.isfinite(self.ground.full(self.ground.section(Y1[r], deltas[r]), deltas[r])))
+        return ok, Y1
 
     def step(self, y, delta):
         """(landed, post-impact full state) of one step from the full state y on the ground delta."""
@@ -137,7 +147,13 @@ class StepMapChain:
 
     # ---------------------------------------------------------------- the chain's rows
     def rows(self, Y):
-        """(targets (N, q, d), weights (N, q)) of the full states Y (N, n) over the nodes, boundaries bisected."""
+        """(targets (N, q, d), surviving weights (N, q), landed mass (N,)) of the full states Y over the nodes.
+
+        A node's image is *doomed* when its next step falls on every probe ground (the outer nodes and the
+        mean): its mass lands (it counts in the landed mass, one step completed) but leaves the chain.  The
+        boundary in the disturbance between a doomed image and a live one is bisected like the fall boundary,
+        so a fall decided by the state is not quantised to the node weights either.
+        """
         N, q, d = Y.shape[0], self.nodes.size, self.model.n_section
         YY = np.repeat(Y, q, axis=0)
         ok, Y1 = self.steps(YY, np.tile(self.nodes, N))
@@ -148,11 +164,31 @@ class StepMapChain:
                 targets[r] = x1
             else:
                 ok[r] = False
-        landed = ok.reshape(N, q)
-        return targets.reshape(N, q, d), self._weights(Y, landed)
+        live = ok & ~self._doomed(Y1, ok)
+        landed = self._weights(Y, ok.reshape(N, q), self._lands).sum(axis=1)
+        return targets.reshape(N, q, d), self._weights(Y, live.reshape(N, q), self._lives), landed
 
-    def _weights(self, Y, landed):
-        """Node weights with the landing boundaries between unlike neighbours placed by bisection (exact mass)."""
+    def _doomed(self, Y1, ok):
+        """Rows of Y1 that landed (``ok``) but whose next step falls on every probe ground."""
+        doomed = ok.copy()
+        r = np.flatnonzero(ok)
+        for delta in (self.nodes[0], self.mu, self.nodes[-1]):
+            if r.size == 0:
+                break
+            walked, _ = self.steps(Y1[r], delta)
+            doomed[r[walked]] = False
+            r = r[~walked]
+        return doomed
+
+    def _lands(self, Y, deltas):
+        return self.steps(Y, deltas)[0]
+
+    def _lives(self, Y, deltas):
+        ok, Y1 = self.steps(Y, deltas)
+        return ok & ~self._doomed(Y1, ok)
+
+    def _weights(self, Y, landed, predicate):
+        """Node weights with the boundaries of ``predicate`` between unlike neighbours placed by bisection."""
         w = np.where(landed, self.w[None, :], 0.0)
         edges = np.cumsum(self.w)  # the cell edge between nodes j and j+1, in CDF
         i, j = np.nonzero(landed[:, :-1] != landed[:, 1:])
@@ -162,8 +198,7 @@ class StepMapChain:
         want = landed[i, j]
         for _ in range(self.bisections):
             mid = 0.5 * (a + b)
-            ok, _ = self.steps(Y[i], mid)
-            same = ok == want
+            same = predicate(Y[i], mid) == want
             a = np.where(same, mid, a)
             b = np.where(same, b, mid)
         u = ndtr((0.5 * (a + b) - self.mu) / self.sigma)
@@ -175,13 +210,13 @@ class StepMapChain:
     def transitions(self, states, layers):
         N, q = states.shape[0], self.nodes.size
         Y = np.array([self.ground.full(states[k], self.nodes[layers[k]]) for k in range(N)])
-        targets, weights = self.rows(Y)
+        targets, weights, landed = self.rows(Y)
         tl = np.broadcast_to(np.arange(q), (N, q)).copy()
-        return targets, tl, weights, weights.sum(axis=1)
+        return targets, tl, weights, landed
 
     def start_transition(self):
-        t, w = self.rows(self.ground.full(self.x_star, self.mu)[None, :])
-        return t[0], np.arange(self.nodes.size), w[0], float(w[0].sum())
+        t, w, landed = self.rows(self.ground.full(self.x_star, self.mu)[None, :])
+        return t[0], np.arange(self.nodes.size), w[0], float(landed[0])
 
     # ---------------------------------------------------------------- Monte Carlo
     def monte_carlo(self, runs, max_steps, rng):
