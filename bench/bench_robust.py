@@ -4,7 +4,7 @@
   relative error against a much finer chain (mesh 3200, 128 nodes), and the Monte Carlo runs a 1 % standard
   error would need (from the chain's own answer and the sample's spread);  target: < 10 s to 1 %.
 * compass (Table I, R=0.3 m, passive on 3 deg) on height terrain N(0, (5 mm)^2): the transition rows of
-  CELLS cells x 20 Gauss-Hermite nodes (one step-map evaluation each, boundaries bisected), in this process
+  CELLS cells x 20 equal-probability nodes (one step-map evaluation each, boundaries bisected), in this process
   and on a Dask LocalCluster of 2 single-threaded worker processes (chunks of 250 cells, each worker builds
   its chain once);  target: the Dask rate per worker >= 90 % of the in-process rate.  CELLS defaults to
   10^4 (SEMIFOOT_BENCH_CELLS to change it).  The chain's rows here are the rows a mesh of the reachable set
