@@ -189,3 +189,17 @@ def test_speed_split_is_exact_and_verdict_moves():
         if expect == "qualified":  # the threshold moved across the share, both ways
             assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 0.99, **kw)["verdict"] == "holds"
             assert claims.check_speed_rises_with_R(P, phi, holds_share=share * 1.01, **kw)["verdict"] == "qualified"
+
+
+def test_gsn_vs_R_verdict_follows_the_numbers():
+    """gsn_verdict on hand-made GSN tables: the verdict moves when the GSN minimiser moves off the sigma1 R."""
+    from semifoot_gen.reporting.claims.robust_claims import gsn_verdict
+
+    R = np.array([0.5, 0.7, 0.9, 1.0])
+    at_09 = np.array([4.0, 3.0, 2.0, 2.5])
+    at_07 = np.array([4.0, 2.0, 3.0, np.inf])
+    assert gsn_verdict(R, {"a": at_09, "b": at_09}, 0.889)[0] == "holds"
+    assert gsn_verdict(R, {"a": at_09, "b": at_07}, 0.889)[0] == "qualified"
+    verdict, best = gsn_verdict(R, {"a": at_07, "b": at_07}, 0.889)
+    assert verdict == "fails" and best == {"a": 0.7, "b": 0.7}
+    assert gsn_verdict(R, {"a": np.full(4, np.nan)}, 0.889)[0] == "unavailable"
