@@ -215,3 +215,17 @@ def test_round_feet_flip_claim_on_two_radii():
     assert abs(simplest[0]["gamma_flip"] - 0.0151) < 5e-5
     for r in rows.values():
         assert r[1]["gamma_flip"] > r[0]["gamma_flip"] and r[0]["stable_below"]
+
+
+def test_gsn_vs_R_verdict_follows_the_numbers():
+    """gsn_verdict on hand-made GSN tables: the verdict moves when the GSN minimiser moves off the sigma1 R."""
+    from semifoot_gen.reporting.claims.robust_claims import gsn_verdict
+
+    R = np.array([0.5, 0.7, 0.9, 1.0])
+    at_09 = np.array([4.0, 3.0, 2.0, 2.5])
+    at_07 = np.array([4.0, 2.0, 3.0, np.inf])
+    assert gsn_verdict(R, {"a": at_09, "b": at_09}, 0.889)[0] == "holds"
+    assert gsn_verdict(R, {"a": at_09, "b": at_07}, 0.889)[0] == "qualified"
+    verdict, best = gsn_verdict(R, {"a": at_07, "b": at_07}, 0.889)
+    assert verdict == "fails" and best == {"a": 0.7, "b": 0.7}
+    assert gsn_verdict(R, {"a": np.full(4, np.nan)}, 0.889)[0] == "unavailable"
