@@ -470,3 +470,24 @@ def test_a_map_that_produces_nothing_says_what_it_waits_for(monkeypatch, capsys)
     gait_map(CompassParams(), [0.3], np.linspace(0.005, 0.045, 12), progress=True, workers=1)
     err = capsys.readouterr().err
     assert "gait map: nothing finished for" in err and "waiting for the rows at R = 0.3" in err
+
+
+def test_a_locked_output_folder_loses_the_temporaries_of_killed_writers(tmp_path):
+    """A pool worker SIGKILLed inside atomic_path leaves its temporary file; the command holding the folder's lock
+    removes it on the way out (here: interrupted), and nothing else (the finished file, other hidden files)."""
+    from semifoot_gen.cli import report
+
+    keep = tmp_path / "data" / "gaits.npz"
+    keep.parent.mkdir()
+    keep.write_bytes(b"finished")
+    other = tmp_path / ".notes.tmp-kept"
+    other.write_text("not ours")
+    alive = []  # the writer's frame never resumes, as in a killed process: its own cleanup does not run
+    with pytest.raises(KeyboardInterrupt):
+        with report._locked(tmp_path):
+            alive.append(outputs.atomic_path(keep))
+            tmp = alive[0].__enter__()
+            tmp.write_bytes(b"half")
+            raise KeyboardInterrupt
+    assert not tmp.exists() and temporaries(tmp_path) == [other.name]
+    assert keep.read_bytes() == b"finished" and other.read_text() == "not ours"

@@ -29,6 +29,7 @@ import json
 import math
 import os
 import platform
+import re
 import sys
 import tempfile
 import zipfile
@@ -93,6 +94,23 @@ def probe_writable(folder) -> None:
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+
+
+_TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp(\.[^.]*)?$")  # atomic_path's names (tempfile.mkstemp's 8 characters)
+
+
+def remove_temporaries(folder) -> list:
+    """Remove atomic_path's temporary files under ``folder`` (a worker process killed mid-write cannot); the paths.
+
+    Only for a folder this process holds the lock of (_locks.output_folder): every such file is then a write of
+    this run or of one that died, never another writer's.
+    """
+    gone = []
+    for f in Path(folder).rglob(".*.tmp*"):
+        if f.is_file() and _TEMPORARY.match(f.name):
+            f.unlink(missing_ok=True)
+            gone.append(f)
+    return gone
 
 
 @contextlib.contextmanager
