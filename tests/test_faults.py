@@ -475,7 +475,7 @@ def test_a_map_that_produces_nothing_says_what_it_waits_for(monkeypatch, capsys)
 def test_a_locked_output_folder_loses_the_temporaries_of_killed_writers(tmp_path):
     """A pool worker SIGKILLed inside atomic_path leaves its temporary file; the command holding the folder's lock
     removes it on the way out (here: interrupted), and nothing else (the finished file, other hidden files)."""
-    from semifoot_gen.cli import report
+    from semifoot_gen._locks import output_folder
 
     keep = tmp_path / "data" / "gaits.npz"
     keep.parent.mkdir()
@@ -484,7 +484,7 @@ def test_a_locked_output_folder_loses_the_temporaries_of_killed_writers(tmp_path
     other.write_text("not ours")
     alive = []  # the writer's frame never resumes, as in a killed process: its own cleanup does not run
     with pytest.raises(KeyboardInterrupt):
-        with report._locked(tmp_path):
+        with output_folder(tmp_path):
             alive.append(outputs.atomic_path(keep))
             tmp = alive[0].__enter__()
             tmp.write_bytes(b"half")

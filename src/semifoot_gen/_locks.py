@@ -74,11 +74,20 @@ def exclusive(lock_file, target, wait: bool = False, poll: float = 0.5):
 
 @contextlib.contextmanager
 def output_folder(folder):
-    """``folder`` created if needed and locked (its LOCK_NAME file) for one writer, for the block."""
+    """``folder`` created if needed and locked (its LOCK_NAME file) for one writer, for the block.
+
+    On the way out (done, failed or stopped, the command's workers already stopped) the temporary files of
+    writes cut short are removed: a worker process killed mid-write cannot remove its own.
+    """
+    from semifoot_gen.reporting.outputs import remove_temporaries
+
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(exc.errno, f"cannot write {folder}: {exc.strerror or exc}", str(folder)) from None
     with exclusive(folder / LOCK_NAME, folder):
-        yield folder
+        try:
+            yield folder
+        finally:
+            remove_temporaries(folder)

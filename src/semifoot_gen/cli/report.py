@@ -6,7 +6,6 @@ record ``SHA256SUMS`` (reporting/checksums.py) last.
 
 from __future__ import annotations
 
-import contextlib
 import time
 
 from semifoot_gen._locks import output_folder
@@ -15,22 +14,11 @@ from semifoot_gen.cli.args import CLIError
 from semifoot_gen.reporting import outputs
 
 
-@contextlib.contextmanager
-def _locked(folder):
-    """``folder`` locked for one writer; on the way out (done, failed or stopped, the workers already stopped) the
-    temporary files of writes cut short are removed: a worker process killed mid-write cannot remove its own."""
-    with output_folder(folder):
-        try:
-            yield
-        finally:
-            outputs.remove_temporaries(folder)
-
-
 def cmd_figures(args) -> int:
     from semifoot_gen.reporting import figures
 
     A.fail_if(A.output_dir_problems(args.out))
-    with _locked(args.out):
+    with output_folder(args.out):
         for p in figures.all_figures(args.out, quick=args.quick, progress=not args.quiet):
             print(p)
         outputs.write_record(args.out)
@@ -48,7 +36,7 @@ def cmd_claims(args) -> int:
     from semifoot_gen.reporting import claims
 
     A.fail_if(A.output_dir_problems(args.out))
-    with _locked(args.out):
+    with output_folder(args.out):
         report = claims.run_all(quick=args.quick, progress=not args.quiet, workers=_workers(args))
         paths = claims.write_report(report, args.out)
         outputs.write_record(args.out)
@@ -61,7 +49,7 @@ def cmd_paper(args) -> int:
 
     A.fail_if(A.output_dir_problems(args.out))
     t0 = time.perf_counter()
-    with _locked(args.out):
+    with output_folder(args.out):
         index = paper.reproduce(args.out, quick=args.quick, progress=not args.quiet, workers=_workers(args))
         outputs.write_record(args.out)
     print(f"paper: wrote {index} in {time.perf_counter() - t0:.1f} s")
