@@ -18,9 +18,9 @@ $(STAMP): pyproject.toml setup.py
 run: $(STAMP)
 	$(VENV)/bin/semifoot paper --out out
 
-## the whole test suite (includes the generated-code check)
+## the whole test suite (includes the generated-code check), one test file per core at a time
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 ## the documentation site into docs/_build/html (notebooks executed, cached; warnings are errors)
 docs: $(STAMP)

@@ -301,6 +301,7 @@ def test_kernels_equal_lambdify_of_their_expressions():
 
     rng = np.random.default_rng(5)
     for k in build():
+        fn, lambdified = getattr(K, k.name), None
         for _ in range(3):
             vals, args = {}, []
             for a in k.args:
@@ -314,9 +315,9 @@ def test_kernels_equal_lambdify_of_their_expressions():
                     x = rng.uniform(-0.8, 0.8, len(a.symbols))
                     vals.update(zip(a.symbols, x))
                 args.append(x)
-            syms = list(vals)
-            want = np.array(sp.lambdify(syms, k.expr, "numpy")(*[vals[q] for q in syms]), dtype=float)
-            fn = getattr(K, k.name)
+            syms = list(vals)  # the same symbols in the same order for every draw: lambdify once
+            lambdified = lambdified or sp.lambdify(syms, k.expr, "numpy")
+            want = np.array(lambdified(*[vals[q] for q in syms]), dtype=float)
             if isinstance(k.expr, (list, tuple, sp.MatrixBase)):
                 got = np.empty(want.shape if not isinstance(k.expr, sp.MatrixBase) or k.expr.shape[1] > 1
                                else (k.expr.shape[0],))

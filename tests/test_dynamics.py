@@ -1,5 +1,7 @@
 """Stance dynamics of eq. (1) against hand-written references."""
 
+import functools
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -51,13 +53,17 @@ def test_mass_matrix_linearises_to_flat_foot(table1):
     assert not np.allclose(mass_matrix(p, [0.3, -0.3]), classical_compass(p, [0.3, -0.3], [0, 0])[0])
 
 
-def _energy_rate(p, th, dth, u):
-    """dE/dt along eq. (1) using the symbolic gradient of E (derive) and the kernels' acceleration."""
+@functools.cache
+def _energy_gradient():
+    """d E / d[theta, dtheta] from the derivation's Lagrangian (sympy, lambdified once)."""
     L = dc.lagrangian_terms()
     syms = [dc.th1, dc.th2, dc.dth1, dc.dth2] + dc.PARAMS
-    grad = sp.lambdify(syms, [sp.diff(L["E"], s) for s in syms[:4]], "math")
-    vals = [*th, *dth, *p.vector()]
-    dE = np.array(grad(*vals))
+    return sp.lambdify(syms, [sp.diff(L["E"], s) for s in syms[:4]], "math")
+
+
+def _energy_rate(p, th, dth, u):
+    """dE/dt along eq. (1) using the symbolic gradient of E (derive) and the kernels' acceleration."""
+    dE = np.array(_energy_gradient()(*th, *dth, *p.vector()))
     S = np.array([1.0, -1.0])
     ddth = np.linalg.solve(mass_matrix(p, th), S * u - bias(p, th, dth))
     return dE[:2] @ dth + dE[2:] @ ddth

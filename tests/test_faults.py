@@ -491,3 +491,23 @@ def test_a_locked_output_folder_loses_the_temporaries_of_killed_writers(tmp_path
             raise KeyboardInterrupt
     assert not tmp.exists() and temporaries(tmp_path) == [other.name]
     assert keep.read_bytes() == b"finished" and other.read_text() == "not ours"
+
+
+def test_a_cluster_close_that_times_out_does_not_hide_why_the_run_stopped(monkeypatch, tmp_path):
+    """Under load the embedded cluster's close (2 s) can time out after the workers were killed: the run's own
+    error (here: the workers kept dying) is what the user sees, not the TimeoutError of the cleanup."""
+    from semifoot_gen.atlases import engine
+    from semifoot_gen.atlases.spec import make_spec
+    from semifoot_gen.errors import WorkerError
+
+    def close_times_out(fast=False):
+        raise TimeoutError
+
+    def workers_died(*args):
+        raise WorkerError("the worker processes running it died")
+
+    monkeypatch.setattr(engine, "connect", lambda *args: (None, close_times_out))
+    monkeypatch.setattr(engine, "_fill", workers_died)
+    spec = make_spec(CompassParams(R=0.3), UVPDW(phi=0.015), {"phi": [0.01, 0.02]}, None, {})
+    with pytest.raises(WorkerError, match="died"):
+        engine.run(spec, tmp_path / "a.zarr", progress=False)

@@ -233,7 +233,9 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
         try:
             result = _fill(client, spec, path, stored, progress, attrs, worker)
         except BaseException:
-            cleanup(fast=True)
+            # the workers are SIGKILLed first; a close that then times out (a loaded machine) must not hide why we stop
+            with contextlib.suppress(Exception):
+                cleanup(fast=True)
             raise
         cleanup()
         return result
