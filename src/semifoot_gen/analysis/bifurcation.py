@@ -23,91 +23,16 @@ import math
 import numpy as np
 
 from semifoot_gen.analysis import periodic as PO
+from semifoot_gen.analysis import bifurcation_refine as RF
 from semifoot_gen.analysis.bifurcation_branch import BifurcationBranch, Event, branch_problems, end_sentence
+from semifoot_gen.analysis.bifurcation_family import CORRECTOR_TOL, Family, correct, tangent, tests_of  # noqa: F401
 from semifoot_gen.analysis.gait import check_period, find_gait, section_point, solver, _split
 from semifoot_gen.analysis.parameters import set_parameter
-from semifoot_gen.analysis.sensitivity import _value_of, z_derivative
+from semifoot_gen.analysis.sensitivity import _value_of
 from semifoot_gen.errors import InputError
-from semifoot_gen.hybrid import layout as L
 
 KINDS = ("fold", "flip", "torus")
-REFINE_TOL = 1e-12  # the refinement stops when the point moves by less than this (Event.accuracy: theta's last move)
-CORRECTOR_TOL = 1e-11  # max |P^n(x) - x| of a branch point
-DZ_REUSE = 1e-3  # relative parameter distance within which dz/dtheta is reused (Family.solver_at)
-
-
-def tests_of(mult) -> np.ndarray:
-    """(psi_fold, psi_flip, psi_torus) of the multipliers ``mult`` (module docstring)."""
-    mu = np.asarray(mult, complex)
-    pairs = [mu[i] * mu[j] - 1.0 for i in range(mu.size) for j in range(i + 1, mu.size)]
-    return np.array([np.prod(mu - 1.0).real, np.prod(mu + 1.0).real, np.prod(pairs).real if pairs else 1.0])
-
-
-class Family:
-    """F(u) of the period-n branch in one parameter, with the step's failure status kept for the end report."""
-
-    def __init__(self, slv, name, n):
-        self.slv, self.name, self.n = slv, name, n
-        self.d = slv.model.n_section
-        self.last_status, self._cache, self._dz = L.WALKED, {}, {}
-
-    def solver_at(self, theta):
-        """(solver, dz/dtheta) at theta.  dz/dtheta (closed-form algebra, smooth) is reused from a cached value
-        within DZ_REUSE of theta: it enters only dF/dtheta (the corrector's and tangent's Jacobian), never F."""
-        if theta not in self._cache:
-            if len(self._cache) > 64:
-                self._cache.clear()
-            P, C = set_parameter(self.slv.eng.params, self.slv.eng.controller, self.name, theta)
-            s = self.slv.rebound(P, C)
-            near = [k for k in self._dz if abs(k - theta) <= DZ_REUSE * max(1.0, abs(theta))]
-            if near:
-                dz = self._dz[min(near, key=lambda k: abs(k - theta))]
-            else:
-                dz = self._dz[theta] = z_derivative(s.eng, self.name, theta)
-            self._cache[theta] = (s, dz)
-        return self._cache[theta]
-
-    def residual(self, u):
-        """(F (d,), dF/du (d, d + 1), D(P^n) (d, d)) at u, or None (last_status says why)."""
-        d, theta = self.d, float(u[-1])
-        try:
-            s, dz = self.solver_at(theta)
-        except InputError:  # outside the model's valid parameters (ParameterError is one)
-            self.last_status = "invalid"
-            return None
-        st, xs, A, B = PO.chain(s, u[:d], self.n, wide=True)
-        if st != L.WALKED:
-            self.last_status = st
-            return None
-        J = np.empty((d, d + 1))
-        J[:, :d] = A - np.eye(d)
-        J[:, d] = B @ dz
-        return xs[-1] - u[:d], J, A
-
-
-def _tangent(J, t_old):
-    _, _, vt = np.linalg.svd(J)
-    t = vt[-1]
-    return t if t @ t_old >= 0 else -t
-
-
-def correct(fam, u_pred, t, max_iter=10):
-    """(u, J, A) on the branch with t . (u - u_pred) = 0, or None."""
-    u = u_pred.copy()
-    for _ in range(max_iter):
-        r = fam.residual(u)
-        if r is None:
-            return None
-        F, J, A = r
-        if np.max(np.abs(F)) < CORRECTOR_TOL:
-            return u, J, A
-        try:
-            du = np.linalg.solve(np.vstack([J, t]), -np.concatenate([F, [t @ (u - u_pred)]]))
-        except np.linalg.LinAlgError:
-            return None
-        u = u + du
-    fam.last_status = "corrector"
-    return None
+REFINE_TOL = RF.REFINE_TOL
 
 
 def _land(fam, u, t, bound):
@@ -119,58 +44,76 @@ def _land(fam, u, t, bound):
     return correct(fam, u + (bound - u[-1]) / t[-1] * t, e)
 
 
-def _refine(fam, ua, ub, psi_a, psi_b, which, max_iter=60):
-    """(u, A, accuracy): the zero of test function ``which`` between branch points ua and ub (Illinois)."""
-    chord = ub - ua
-    L_ = float(np.linalg.norm(chord))
-    c = chord / L_
-    lo, hi, flo, fhi = 0.0, L_, psi_a, psi_b
-    best, prev_theta, side, acc = None, None, 0, math.inf
-    for _ in range(max_iter):
-        s = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-        if not lo < s < hi:
-            s = 0.5 * (lo + hi)
-        got = correct(fam, ua + s * c, c)
-        if got is None:
-            got = correct(fam, ua + 0.5 * (lo + hi) * c, c)
-            if got is None:
-                break
-        u, _, A = got
-        f = tests_of(np.linalg.eigvals(A))[which]
-        best = (u, A)
-        moved = math.inf
-        if prev_theta is not None:
-            acc, moved = abs(u[-1] - prev_theta[0]), float(np.linalg.norm(u - prev_theta[1]))
-        prev_theta = (u[-1], u)
-        # the whole point must settle, not the parameter alone: at a fold theta barely moves along the chord
-        if f == 0.0 or moved <= REFINE_TOL:
-            break
-        if (f > 0) == (flo > 0):
-            lo, flo = s, f
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        else:
-            hi, fhi = s, f
-            if side == 1:
-                flo *= 0.5
-            side = 1
-    return best, acc
-
-
-def _event(fam, kind, u, A, acc, find_kw, turns):
-    """The Event at branch point u (its gait re-solved there by find_gait with the period)."""
+def _event(fam, kind, u, A, acc, fixed, find_kw, turns):
+    """The Event at branch point u: its gait is find_gait's from u with the period, or, where the refinement's
+    last Newton evaluation (``fixed``: residual, DP, EV of a period-1 gait at u) already meets the solver's
+    tolerance, the gait that find_gait would return from there (Newton stops at once; Solver.finish)."""
     n, d = fam.n, fam.d
-    s, _ = fam.solver_at(float(u[-1]))
+    s = fam.solver_of(float(u[-1]))
     P, C = s.eng.params, s.eng.controller
     mult = PO.sorted_eigvals(A)
     w, V = np.linalg.eig(A)
     target = {"fold": 1.0, "flip": -1.0}.get(kind)
     i = int(np.argmin(np.abs(w - target))) if target is not None else int(np.argmin(np.abs(np.abs(w) - 1.0)
                                                                                       + (np.abs(w.imag) < 1e-9)))
-    g = find_gait(P, C, s.full(u[:d]), period=n, **find_kw)
+    if fixed is not None and n == 1 and fixed[0] < s.tol:
+        g = s.finish(u[:d], 0, "guess", fixed[1], fixed[2])
+    else:
+        g = find_gait(P, C, s.full(u[:d]), period=n, **find_kw)
     return Event(kind, float(u[-1]), fam.name, n, g, mult, np.real_if_close(V[:, i]), complex(w[i]), float(acc),
                  bool(turns), P, C)
+
+
+def _start(u, t, ds, prev):
+    """Newton's first iterate for the step u + ds t: the quadratic through the last two points with the tangent t
+    at u, moved back onto the corrector's plane t . (v - u - ds t) = 0 (the branch point it finds is the same)."""
+    if prev is None:
+        return None
+    sigma = float(np.linalg.norm(u - prev))
+    if sigma == 0.0:
+        return None
+    q = u + ds * t + ds * ds * (prev - u + sigma * t) / (sigma * sigma)
+    return q - t * (t @ (q - u - ds * t))
+
+
+def _follow(fam, u, t, col, A, psi, lo, hi, h, ds, ds_min, ds_max, max_points, stop_k):
+    """(us, As, ts, psis, ended): the branch followed from u (tangent t, parameter column col of dF/du, D(P^n) A,
+    test functions psi) by pseudo-arclength (bifurcations)."""
+    us, As, ts, psis = [u], [A], [t], [psi]
+    ended = "max_points"
+    while len(us) < max_points:
+        if ds < ds_min:
+            ended = "stopped"
+            break
+        got = correct(fam, u + ds * t, t, start=_start(u, t, ds, us[-2] if len(us) > 1 else None), col=col)
+        if got is None:
+            ds *= 0.5
+            continue
+        u_new, J, A = got
+        if not lo - 1e-12 <= u_new[-1] <= hi + 1e-12:
+            ended = "end"
+            last = _land(fam, u, t, hi if u_new[-1] > hi else lo)
+            if last is not None:
+                us.append(last[0])
+                As.append(last[2])
+                ts.append(tangent(last[1], t))
+                psis.append(tests_of(np.linalg.eigvals(last[2])))
+            break
+        t_new = tangent(J, t)
+        if abs(u_new[-1] - u[-1]) > 1.5 * h or t_new @ t < 0.9:
+            ds *= 0.5
+            continue
+        u, t = u_new, t_new
+        col = J[:, -1].copy()
+        us.append(u)
+        As.append(A)
+        ts.append(t)
+        psis.append(tests_of(np.linalg.eigvals(A)))
+        ds = min(ds * 1.3, ds_max, h / max(abs(t[-1]), 1e-12))
+        if stop_k is not None and psis[-2][stop_k] * psis[-1][stop_k] < 0:
+            ended = "until"
+            break
+    return us, As, ts, psis, ended
 
 
 def bifurcations(params, controller, name: str, values, *, period: int = 1, guess=None, max_points: int = 2000,
@@ -211,63 +154,46 @@ def bifurcations(params, controller, name: str, values, *, period: int = 1, gues
     r = fam.residual(u)
     if r is None:
         raise InputError(f"the period-{n} orbit's steps fail at {name}={vals[0]}: cannot follow the branch")
-    t = _tangent(r[1], np.concatenate([np.zeros(fam.d), [direction]]))
-    us, As, ts = [u], [r[2]], [t]
+    t = tangent(r[1], np.concatenate([np.zeros(fam.d), [direction]]))
     ds = min(ds_max, h / max(abs(t[-1]), 1e-12))
-    ended = "max_points"
-    while len(us) < max_points:
-        if ds < ds_min:
-            ended = "stopped"
-            break
-        got = correct(fam, u + ds * t, t)
-        if got is None:
-            ds *= 0.5
-            continue
-        u_new, J, A = got
-        if not lo - 1e-12 <= u_new[-1] <= hi + 1e-12:
-            ended = "end"
-            last = _land(fam, u, t, hi if u_new[-1] > hi else lo)
-            if last is not None:
-                us.append(last[0])
-                As.append(last[2])
-                ts.append(_tangent(last[1], t))
-            break
-        t_new = _tangent(J, t)
-        if abs(u_new[-1] - u[-1]) > 1.5 * h or t_new @ t < 0.9:
-            ds *= 0.5
-            continue
-        u, t = u_new, t_new
-        us.append(u)
-        As.append(A)
-        ts.append(t)
-        ds = min(ds * 1.3, ds_max, h / max(abs(t[-1]), 1e-12))
-        if stop_k is not None and tests_of(np.linalg.eigvals(As[-2]))[stop_k] * tests_of(np.linalg.eigvals(A))[stop_k] < 0:
-            ended = "until"
-            break
-    events = _events(fam, us, As, ts, find_kw)
+    us, As, ts, psis, ended = _follow(fam, u, t, r[1][:, -1].copy(), r[2], tests_of(np.linalg.eigvals(r[2])), lo, hi, h, ds, ds_min,
+                                      ds_max, max_points, stop_k)
+    events = _events(fam, us, As, ts, psis, find_kw)
     reason = end_sentence(fam, ended, us[-1][-1], vals[-1])
     return BifurcationBranch(name, n, np.array([q[-1] for q in us]), np.array([q[:-1] for q in us]),
-                             np.array([PO.sorted_eigvals(A) for A in As]),
-                             np.array([tests_of(np.linalg.eigvals(A)) for A in As]), tuple(events), ended, reason,
-                             g0, model=slv0.model.name)
+                             np.array([PO.sorted_eigvals(A) for A in As]), np.array(psis), tuple(events), ended,
+                             reason, g0, model=slv0.model.name)
 
 
-def _events(fam, us, As, ts, find_kw) -> list:
-    """Every sign change of a test function between consecutive points, refined, in branch order."""
-    psi = [tests_of(np.linalg.eigvals(A)) for A in As]
+def _beside(us, ts, psi, k, which):
+    """(theta, psi) of the branch points k - 1 and k + 2 where the branch runs on in theta as between k and k + 1."""
+    out = []
+    for j, i in ((k - 1, k), (k + 2, k + 1)):
+        if 0 <= j < len(us) and ts[j][-1] * ts[i][-1] > 0 and (us[j][-1] - us[i][-1]) * (us[i][-1] - us[k][-1]
+                                                                                        + us[i][-1] - us[k + 1][-1]) > 0:
+            out.append((float(us[j][-1]), float(psi[j][which])))
+    return out
+
+
+def _events(fam, us, As, ts, psi, find_kw) -> list:
+    """Every sign change of a test function between consecutive points, refined, in branch order: flips and tori
+    in the parameter where the branch is a graph over it there, else (and folds) along the chord
+    (analysis/bifurcation_refine.py)."""
     out = []
     for k in range(len(us) - 1):
         for which, kind in enumerate(KINDS):
             a, b = psi[k][which], psi[k + 1][which]
             if not (a * b < 0):
                 continue
-            got, acc = _refine(fam, us[k], us[k + 1], a, b, which)
+            got = None if kind == "fold" else RF.in_parameter(fam, us[k], us[k + 1], ts[k], ts[k + 1], a, b, which,
+                                                              _beside(us, ts, psi, k, which))
+            if got is None:
+                got = RF.chord(fam, us[k], us[k + 1], a, b, which)
             if got is None:
                 continue
-            u, A = got
+            u, A, acc, fixed = got
             mult = np.linalg.eigvals(A)
             if kind == "torus" and not np.any((np.abs(mult.imag) > 1e-8) & (np.abs(np.abs(mult) - 1.0) < 1e-6)):
                 continue  # a neutral saddle (two real multipliers with product 1), not a torus
-            out.append(_event(fam, kind, u, A, acc, find_kw, ts[k][-1] * ts[k + 1][-1] < 0))
+            out.append(_event(fam, kind, u, A, acc, fixed, find_kw, ts[k][-1] * ts[k + 1][-1] < 0))
     return out
-

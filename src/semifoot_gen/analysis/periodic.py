@@ -23,11 +23,13 @@ from semifoot_gen.hybrid import newton as NW
 PRIMITIVE_TOL = 1e-6  # max |P^k(x) - x| below this for a proper divisor k of n: the orbit's period is k, not n
 
 
-def chain(slv, x0, n, wide=False):
+def chain(slv, x0, n, wide=False, exact=False):
     """(status, xs (n + 1, d), A = D(P^n)/dx (d, d), B = D(P^n)/dz (d, len(z)) or None).
 
     status is the engine status of the first step that failed (L.WALKED when
-    all n walked); ``wide`` adds the parameter columns z = [p, c].
+    all n walked); ``wide`` adds the parameter columns z = [p, c]; ``exact``
+    takes the variational equations for A whatever the solver's scheme (as
+    ``wide`` does).
     """
     d = slv.model.n_section
     e = slv.eng
@@ -36,7 +38,7 @@ def chain(slv, x0, n, wide=False):
     xs[0] = x0
     A = np.eye(d)
     B = np.zeros((d, m - d)) if wide else None
-    exact = slv.scheme == NW.EXACT
+    exact = exact or slv.scheme == NW.EXACT
     for k in range(n):
         if exact or wide:
             st, xn, DP, _, _ = slv.step(xs[k], m)
