@@ -216,3 +216,31 @@ def test_fold_of_the_convex_foot_family_is_a_turning_point():
     assert np.min(b.values) >= f.value - 1e-9 and b.values[-1] > f.value + 1e-3  # past the fold, back up in e
     mu = sg.floquet_multipliers(f.params, C, f.gait.state, jacobian="central")
     assert np.min(np.abs(mu - 1)) < 1e-4
+
+
+@pytest.fixture(scope="module")
+def compass_flip():
+    """The benchmark's call (bench/bench_bifurcation.py): the Table I compass, passive, point feet, in slope."""
+    b = sg.bifurcations(sg.CompassParams(gamma=0.05), sg.Passive(), "gamma", np.linspace(0.05, 0.1, 6), until="flip")
+    (e,) = b.of_kind("flip")
+    return b, e
+
+
+def _cd_flip_sign(gamma, gait):
+    """sign(mu + 1) of the most negative multiplier at gamma, all by central differences of whole steps: Newton
+    with central differences from ``gait`` and the multipliers of the central-difference Jacobian."""
+    p = sg.CompassParams(gamma=gamma)
+    g = sg.find_gait(p, sg.Passive(), gait, jacobian="central")
+    assert g.converged, g.reason
+    mu = sg.floquet_multipliers(p, sg.Passive(), g.state, jacobian="central", fd_step=1e-6)
+    return np.sign(np.min(mu.real) + 1)
+
+
+def test_compass_flip_in_slope_is_the_central_difference_sign_change(compass_flip):
+    """The flip refined in the parameter (analysis/bifurcation_refine.py: Newton at fixed slope, inverse
+    interpolation of psi) lies within 1e-9 rad of where the central-difference multiplier crosses -1: mu + 1 has
+    opposite signs at value -+ 1e-9 by a route without the variational equations, Hermite predictor or psi."""
+    b, e = compass_flip
+    assert b.ended == "until" and e.accuracy <= 1e-9 and abs(e.critical + 1) < 1e-9
+    assert e.gait.converged and np.min(np.abs(e.gait.multipliers + 1)) < 1e-9
+    assert [_cd_flip_sign(e.value + dg, e.gait) for dg in (-1e-9, 1e-9)] == [1.0, -1.0]
