@@ -2,7 +2,7 @@
 
 The user's call: ``bifurcations(CompassParams(gamma=0.05), Passive(), "gamma", linspace(0.05, 0.1, 6),
 until="flip")`` (pseudo-arclength with the exact step Jacobians, the flip test function det(DP + I) refined
-by Illinois).  Baseline, in the same run: bisection of [0.05, 0.1] rad on the sign of (mu + 1) of the most
+in the parameter: Newton at fixed slope with dP/dx, inverse interpolation of the test function).  Baseline, in the same run: bisection of [0.05, 0.1] rad on the sign of (mu + 1) of the most
 negative multiplier, each midpoint's gait by Newton (central differences, from the last gait) and its
 multipliers by central differences of whole steps, until the bracket is below 1e-9 rad.  Best of REPEAT,
 warm (compiled code loaded first).

@@ -9,11 +9,16 @@ every point the multipliers mu_i of D(P^n) give three real test functions
     flip   psi = prod_i (mu_i + 1)            (det(D(P^n) + I): a real multiplier through -1)
     torus  psi = prod_{i<j} (mu_i mu_j - 1)   (bialternate product: a complex pair through |mu| = 1)
 
-A sign change between two branch points is refined by the Illinois
-(regula falsi) iteration on psi along the chord between them, every iterate
-corrected back onto the branch, until the branch point (x, theta) moves by
-less than REFINE_TOL; a torus candidate whose multipliers are real there (a neutral
-saddle, mu_i mu_j = 1 with both real) is not reported.
+A sign change of a flip or torus function between two branch points where
+the branch is a graph over theta is refined in the parameter: Newton on
+P^n(x) = x at fixed theta (dP/dx alone) from an interpolated prediction,
+inverse interpolation of psi(theta), until theta moves by less than
+PARAM_TOL; folds (and any case where that fails) by the Illinois iteration
+on psi along the chord between the points, every iterate corrected back
+onto the branch, until the branch point (x, theta) moves by less than
+REFINE_TOL (analysis/bifurcation_refine.py).  A torus candidate whose
+multipliers are real there (a neutral saddle, mu_i mu_j = 1 with both real)
+is not reported.  Residual, tangent and corrector: analysis/bifurcation_family.py.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from semifoot_gen.analysis.sensitivity import _value_of
 from semifoot_gen.errors import InputError
 
 KINDS = ("fold", "flip", "torus")
-REFINE_TOL = RF.REFINE_TOL
+REFINE_TOL, PARAM_TOL = RF.REFINE_TOL, RF.PARAM_TOL
 
 
 def _land(fam, u, t, bound):
@@ -125,8 +130,9 @@ def bifurcations(params, controller, name: str, values, *, period: int = 1, gues
     point, else find_gait's search with the period) and is followed by
     pseudo-arclength towards values[-1], every point kept within
     [min(values), max(values)] and the parameter step at most the spacing of
-    ``values``.  Each fold, flip and torus on the way is refined to
-    REFINE_TOL in the parameter (``Event.accuracy`` reports the last move).
+    ``values``.  Each fold, flip and torus on the way is refined (flips and
+    tori to PARAM_TOL in the parameter, folds until the point moves by less
+    than REFINE_TOL; ``Event.accuracy`` reports the parameter's last move).
     The result says where and why the branch ended (``ended``,
     ``end_reason``): the far end of ``values``, or the branch stopped (the
     walker falls, scuffs, the controller turns singular, the corrector
