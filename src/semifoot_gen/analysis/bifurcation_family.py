@@ -4,9 +4,10 @@ One evaluation is the chain of n exact steps (analysis/periodic.py).  The
 x-columns of dF/du = [D(P^n) - I, dP^n/dtheta] come with every step's
 variational equations; the parameter column needs the step's parameter
 columns as well ("wide": every field of z = [p, c], about twice the cost of
-dP/dx alone on the compass), times dz/dtheta.  That column enters only the
-Newton matrix and the tangent, never F or the multipliers, so the corrector
-of a continuation step computes it once, at its second evaluation, and
+dP/dx alone for a walker with 3 section coordinates), times dz/dtheta.
+That column enters only the Newton matrix and the tangent, never F or the
+multipliers, so the corrector of a continuation step computes it at its
+second evaluation (again only after a move of more than COL_MOVE) and
 reuses it (``col``); the x-columns, F and D(P^n) are exact at every point.
 """
 
