@@ -179,6 +179,7 @@ def compile_engine() -> None:
     """
     from semifoot_gen.hybrid import loop as LP
     from semifoot_gen.hybrid import newton as NW
+    from semifoot_gen.hybrid import orbit_walk as OW
     from semifoot_gen.hybrid import variational as V
 
     rhs, guard, check, reset, to_full, to_section, output = stand_ins()
@@ -188,6 +189,8 @@ def compile_engine() -> None:
     NW.step_map_var(*flow, x, p, c, opts, 4, 5, 3)
     LP.walk(rhs, guard, check, reset, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, y, np.zeros((4, 0)), 0, p, c, 1, opts, 5,
             False)
+    OW.walk_kept(*flow, x, p, c, opts, 4, 5, 3)
+    OW.qr_log_growth(np.zeros((1, 3, 3)), 0)
     Y, MS = np.zeros((1, 4)), np.zeros((1, 2), dtype=np.int64)
     LP.outputs(output, Y, MS, p, c)
     LP.rates(rhs, Y, MS, p, c)

@@ -11,6 +11,7 @@ P^n (a period-1 gait: log |mu_i| of its Floquet multipliers); the error of K
 steps is O(1 / K).  The start Q_0 = I is not aligned with the orbit's
 Lyapunov vectors, which biases the first steps (upwards for a non-normal
 J): the first ``align`` steps only turn Q and are left out of the average.
+The QR steps are compiled (hybrid/orbit_walk.py: qr_log_growth).
 An exactly zero singular direction (a model whose section keeps a coordinate
 that the impact fixes) gives -inf.
 """
@@ -20,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from semifoot_gen.errors import InputError
+from semifoot_gen.hybrid.orbit_walk import qr_log_growth
 
 
 def lyapunov_spectrum(jacobians, align: int = 0) -> np.ndarray:
@@ -36,13 +38,7 @@ def lyapunov_spectrum(jacobians, align: int = 0) -> np.ndarray:
         raise InputError(f"align={align!r} must be an integer >= 0")
     if J.shape[0] <= align or not np.all(np.isfinite(J)):
         return np.full(d, np.nan)
-    Q = np.eye(d)
-    acc = np.zeros(d)
-    with np.errstate(divide="ignore"):
-        for k, Jk in enumerate(J):
-            Q, R = np.linalg.qr(Jk @ Q)
-            if k >= align:
-                acc += np.log(np.abs(np.diag(R)))
+    acc = qr_log_growth(np.ascontiguousarray(J), int(align))
     return np.sort(acc / (J.shape[0] - align))[::-1]
 
 

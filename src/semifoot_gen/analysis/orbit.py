@@ -33,6 +33,7 @@ from semifoot_gen.analysis.lyapunov import distinct_points, lyapunov_spectrum
 from semifoot_gen.errors import ParameterError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import newton as NW
+from semifoot_gen.hybrid.orbit_walk import walk_kept
 
 WALK_ONLY = ("point_timeout", "search", "prefer", "settle_steps")  # find_gait options the walking solver does not take
 
@@ -88,27 +89,44 @@ def _failed(model, status, start, steps, keep, x0=None, slv=None) -> ValueOrbit:
 
 
 def walk_value(slv, x0, transient: int, keep: int, start: str) -> ValueOrbit:
-    """``transient`` steps from the section point x0 (discarded), then ``keep`` kept steps (states, periods, DP)."""
+    """``transient`` steps from the section point x0 (discarded), then ``keep`` kept steps (states, periods, DP).
+
+    With exact derivatives the kept steps are one compiled call (hybrid/orbit_walk.py); otherwise one
+    step and one finite-difference Jacobian at a time.
+    """
     m = slv.model
-    n, d = m.n_state, m.n_section
     x = np.asarray(x0, float)
     if transient > 0:
         x, st, k = slv.walk_from(x, transient)
         if st != L.WALKED:
             return _failed(m, m.status_name(st), start, k, keep, x0, slv)
+    if slv.scheme == NW.EXACT:
+        e = slv.eng
+        st, k, states, periods, jacs, xn = walk_kept(*m.funcs, *e.jac_funcs, np.ascontiguousarray(x, float), e.p,
+                                                     e.c, e.opts, m.n_state, m.n_aux, int(keep))
+    else:
+        st, k, states, periods, jacs, xn = _walk_kept_fd(slv, x, keep)
+    if st != L.WALKED:
+        return _failed(m, m.status_name(st), start, transient + int(k), keep, x0, slv)
+    return ValueOrbit("walked", start, transient + keep, slv.full(np.asarray(x0, float)), states, periods, jacs, xn)
+
+
+def _walk_kept_fd(slv, x, keep: int):
+    """walk_kept's (status, steps walked, Y, T, DP, x) one step at a time, DP by central differences."""
+    m = slv.model
+    n, d = m.n_state, m.n_section
     states, periods, jacs = np.empty((keep, n)), np.empty(keep), np.empty((keep, d, d))
-    exact = slv.scheme == NW.EXACT
     for i in range(keep):
-        st, xn, DP, EV, _ = slv.step(x, d if exact else 0)
-        if st == L.WALKED and not exact:
+        st, xn, DP, EV, _ = slv.step(x, 0)
+        if st == L.WALKED:
             st, DP = slv.jacobian(x)
         if st != L.WALKED:
-            return _failed(m, m.status_name(st), start, transient + i, keep, x0, slv)
+            return st, i, states, periods, jacs, x
         states[i] = slv.full(x)
         periods[i] = EV[EV.shape[0] - 1, L.EV_T]
         jacs[i] = DP
         x = xn
-    return ValueOrbit("walked", start, transient + keep, slv.full(np.asarray(x0, float)), states, periods, jacs, x)
+    return L.WALKED, keep, states, periods, jacs, x
 
 
 def fresh_start(params, controller, find_kw: dict, slv, near, kick: float):
