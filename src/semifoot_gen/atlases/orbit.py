@@ -74,7 +74,6 @@ def open_orbit(store):
 
 def _in_process(spec, workers, progress, client, scheduler):
     import semifoot_gen.atlases.orbit_points as worker
-    from semifoot_gen.atlases.store import SUMS
     from semifoot_gen.errors import InputError
 
     if client is not None or scheduler is not None:
@@ -87,7 +86,6 @@ def _in_process(spec, workers, progress, client, scheduler):
     t0 = time.perf_counter()
     sizes = worker.warm(spec)
     ds, _ = worker.template(spec, sizes, worker.attributes(spec), lazy=False)
-    ds = ds.drop_vars(SUMS)  # the digests of a store's chunk files: nothing to hash in memory
     with concurrent.futures.ThreadPoolExecutor(n) as pool, \
             tqdm(total=spec.size, desc="orbit", unit="value", disable=None if progress else True) as bar:
         futs = [pool.submit(worker.run_chunk, spec, idx, sizes) for idx in spec.chunks()]

@@ -116,7 +116,10 @@ def attributes(spec: OrbitSpec) -> dict:
 
 
 def template(spec: OrbitSpec, sizes: dict, attrs: dict, lazy: bool = True):
-    """(Dataset, encoding) of the empty store: dask arrays (``lazy``, for store.create) or numpy ones."""
+    """(Dataset, encoding) of the empty store: dask arrays (``lazy``, for store.create) or numpy ones.
+
+    Not ``lazy`` (the in-process result) there are no chunk files, so no digests (SUMS) either.
+    """
     import xarray as xr
 
     name, nv, ch = spec.name, spec.shape[0], spec.chunk[0]
@@ -129,18 +132,18 @@ def template(spec: OrbitSpec, sizes: dict, attrs: dict, lazy: bool = True):
 
             arr = da.from_array(arr, chunks=(ch,) + arr.shape[1:])
         data[k] = (dims.get(k, (name,)), arr)
-    marker, sums = np.zeros(spec.grid, np.int32), np.full(spec.grid, "", dtype="<U64")
-    if lazy:
+    marker = np.zeros(spec.grid, np.int32)
+    if lazy:  # a store's layout: the markers and the digests of its chunk files
         import dask.array as da
 
-        marker, sums = da.from_array(marker, chunks=(1,)), da.from_array(sums, chunks=(1,))
+        data[SUMS] = ((f"chunk_{name}",), da.from_array(np.full(spec.grid, "", dtype="<U64"), chunks=(1,)))
+        marker = da.from_array(marker, chunks=(1,))
     data[MARKER] = ((f"chunk_{name}",), marker)
-    data[SUMS] = ((f"chunk_{name}",), sums)
     coords = {name: (name, spec.values[0], {"units": attrs["axis_units"].get(name, "")}),
               "step": np.arange(spec.keep), "component": list(attrs["state_names"]),
               "exponent": np.arange(sizes["multiplier"])}
     ds = xr.Dataset(data, coords=coords, attrs={k: v for k, v in attrs.items() if k != "axis_units"})
     for k, var in ds.data_vars.items():
         var.attrs.update({"units": UNITS.get(k, ""), "description": DESCRIPTIONS.get(k, "")})
-    encoding = {k: {"_FillValue": None} for k in ("distinct", "steps", "status", "start", MARKER, SUMS)}
+    encoding = {k: {"_FillValue": None} for k in ("distinct", "steps", "status", "start", MARKER, SUMS) if k in ds}
     return ds, encoding
