@@ -65,7 +65,7 @@ def main(n=1000, keep=200, every=1, repeat=2):
         from semifoot_gen.atlases.orbit_spec import make_orbit_spec
 
         spec = make_orbit_spec(SimplestParams(), Passive(), "gamma", values[:1], transient=1, keep=1)
-        warm = engine.warm_workers(client, spec, worker)["seconds"]
+        warm = engine.warm_workers(client, spec, worker=worker)["seconds"]
         ti, td = [], []
         for k in range(repeat):  # interleaved, best of each: the machine's load drifts between runs
             si, ni, _ = run(values[::every], keep, max(1, CHUNK // every), workers=2)
