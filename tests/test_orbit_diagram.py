@@ -141,12 +141,21 @@ def assert_same(a, b):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
-def test_store_on_dask_equals_in_process_and_resumes(tmp_path):
+@pytest.fixture(scope="module")
+def scheduler():
+    """One Dask cluster (1 worker process) for every store test here: none starts its own."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
+
+
+def test_store_on_dask_equals_in_process_and_resumes(tmp_path, scheduler):
     import zarr
 
     ref = _run()
     path = tmp_path / "orbit.zarr"
-    ds = _run(path, workers=1).load()
+    ds = _run(path, scheduler=scheduler).load()
     assert_same(ref, ds)
     assert ds.gamma.attrs["units"] == "rad" and ds.period.attrs["units"] == "s"
     assert "transient" in ds.attrs and '"kind": "orbit_diagram"' in ds.attrs["provenance"]
@@ -155,12 +164,12 @@ def test_store_on_dask_equals_in_process_and_resumes(tmp_path):
     g["chunk_writes"][1] = 0
     g["status"][2:4] = ""
     g["state"][2:4] = np.nan
-    resumed = _run(path, workers=1).load()
+    resumed = _run(path, scheduler=scheduler).load()
     assert_same(ref.drop_vars("chunk_writes"), resumed.drop_vars("chunk_writes"))
     np.testing.assert_array_equal(resumed.chunk_writes.values, [1, 1])
     with pytest.raises(InputError, match="different"):
         orbit_diagram(SimplestParams(), Passive(), "gamma", [0.012, 0.016, 0.018, 0.0195], transient=50, keep=9,
-                      chunk=2, store=path, progress=False, workers=1)
+                      chunk=2, store=path, progress=False, scheduler=scheduler)
 
 
 @pytest.mark.parametrize("kw, words", [
@@ -181,10 +190,11 @@ def test_bad_input_is_refused_with_the_reason(kw, words):
         orbit_diagram(SimplestParams(), Passive(), args.pop("name"), args.pop("values"), progress=False, **args)
 
 
-def test_cli_writes_store_and_figure_and_refuses_bad_input(tmp_path, capsys):
+def test_cli_writes_store_and_figure_and_refuses_bad_input(tmp_path, capsys, scheduler):
     out, fig = tmp_path / "o.zarr", tmp_path / "o.png"
     base = ["orbit-diagram", "--model", "simplest", "--transient", "20"]
-    argv = base + ["--axis", "gamma=0.012,0.016", "--keep", "4", "--out", str(out), "--plot", str(fig), "--workers", "1"]
+    argv = base + ["--axis", "gamma=0.012,0.016", "--keep", "4", "--out", str(out), "--plot", str(fig),
+                   "--scheduler", scheduler]
     assert cli(argv) == 0
     assert fig.stat().st_size > 1000 and "2 values of gamma, 2 walked" in capsys.readouterr().out
     assert sg.open_orbit(out).sizes["step"] == 4
