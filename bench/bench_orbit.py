@@ -18,6 +18,7 @@ measured in the same run, interleaved, best of ``repeat`` of each.  Goal: the Da
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 import tempfile
@@ -53,6 +54,7 @@ def main(n=1000, keep=200, every=1, repeat=2):
     from semifoot_gen.atlases.engine import connect
 
     print(machine())
+    print("load average (1, 5, 15 min) at the start: " + ", ".join(f"{v:.1f}" for v in os.getloadavg()), flush=True)
     values = np.linspace(0.010, 0.0195, n)
     orbit_diagram(SimplestParams(), Passive(), "gamma", [0.012], transient=1, keep=1, progress=False)  # compile here
     t = time.perf_counter()
@@ -70,8 +72,10 @@ def main(n=1000, keep=200, every=1, repeat=2):
         for k in range(repeat):  # interleaved, best of each: the machine's load drifts between runs
             si, ni, _ = run(values[::every], keep, max(1, CHUNK // every), workers=2)
             ti.append(si)
+            print(f"round {k + 1}: in process {si:.1f} s ({ni / si:.0f} steps/s)", end="", flush=True)
             sd, nd, ds = run(values, keep, store=folder / f"orbit{k}.zarr", client=client)
             td.append(sd)
+            print(f", Dask {sd:.1f} s ({nd / sd:.0f} steps/s); load average {os.getloadavg()[0]:.1f}", flush=True)
         si, sd = min(ti), min(td)
     finally:
         close()
