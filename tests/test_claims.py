@@ -217,15 +217,60 @@ def test_round_feet_flip_claim_on_two_radii():
         assert r[1]["gamma_flip"] > r[0]["gamma_flip"] and r[0]["stable_below"]
 
 
-def test_gsn_vs_R_verdict_follows_the_numbers():
-    """gsn_verdict on hand-made GSN tables: the verdict moves when the GSN minimiser moves off the sigma1 R."""
-    from semifoot_gen.reporting.claims.robust_claims import gsn_verdict
+def test_robust_vs_R_verdict_follows_the_numbers():
+    """robust_verdict on hand-made tables: each measure's most robust R (smallest GSN, largest MFPT and basin) against
+    the grid R nearest the sigma1 minimiser; the verdict moves when a best R moves off it, and an unstable gait
+    (GSN inf) or a missing one (nan) never counts as the best."""
+    from semifoot_gen.reporting.claims.robust_claims import robust_verdict
 
     R = np.array([0.5, 0.7, 0.9, 1.0])
-    at_09 = np.array([4.0, 3.0, 2.0, 2.5])
-    at_07 = np.array([4.0, 2.0, 3.0, np.inf])
-    assert gsn_verdict(R, {"a": at_09, "b": at_09}, 0.889)[0] == "holds"
-    assert gsn_verdict(R, {"a": at_09, "b": at_07}, 0.889)[0] == "qualified"
-    verdict, best = gsn_verdict(R, {"a": at_07, "b": at_07}, 0.889)
-    assert verdict == "fails" and best == {"a": 0.7, "b": 0.7}
-    assert gsn_verdict(R, {"a": np.full(4, np.nan)}, 0.889)[0] == "unavailable"
+    low_09, low_07 = np.array([4.0, 3.0, 2.0, 2.5]), np.array([4.0, 2.0, 3.0, np.inf])
+    high_09, high_05 = np.array([1.0, 2.0, 9.0, np.nan]), np.array([9.0, 2.0, 3.0, np.nan])
+    senses = {"g": "min", "m": "max"}
+    assert robust_verdict(R, {"a": {"g": low_09, "m": high_09}}, 0.889, senses)[0] == "holds"
+    verdict, best = robust_verdict(R, {"a": {"g": low_09, "m": high_05}}, 0.889, senses)
+    assert verdict == "qualified" and best == {"a/g": 0.9, "a/m": 0.5}
+    verdict, best = robust_verdict(R, {"a": {"g": low_07, "m": high_05}}, 0.889, senses)
+    assert verdict == "fails" and best == {"a/g": 0.7, "a/m": 0.5}
+    # a minimised measure read as maximised picks the other end: the sense matters
+    assert robust_verdict(R, {"a": {"g": low_09}}, 0.889, {"g": "max"})[1] == {"a/g": 0.5}
+    assert robust_verdict(R, {"a": {"g": np.full(4, np.nan)}}, 0.889, senses)[0] == "unavailable"
+
+
+def test_robust_foot_verdict_follows_the_numbers():
+    from semifoot_gen.reporting.claims.robust_claims import foot_verdict
+
+    paper = {"gsn": 8.0, "mfpt": 30.0, "basin": 0.01}
+    assert foot_verdict({"gsn": 6.0, "mfpt": 40.0, "basin": 0.02}, paper) == (
+        "holds", {"gsn": "better", "mfpt": "better", "basin": "better"})
+    verdict, cmp = foot_verdict({"gsn": 6.0, "mfpt": 20.0, "basin": 0.02}, paper)
+    assert verdict == "qualified" and cmp["mfpt"] == "worse"
+    assert foot_verdict({"gsn": 9.0, "mfpt": 40.0, "basin": 0.02}, paper)[0] == "fails"
+    assert foot_verdict({"gsn": 6.0, "mfpt": float("nan"), "basin": 0.02}, paper)[1]["mfpt"] == "n/a"
+
+
+def test_robust_vs_R_claim_on_two_radii_and_its_figure(tmp_path):
+    """The claim on a two-point grid (quick inputs): its table's GSN (UVPDW, slope step, R = 0.3 m) against central
+    differences of terrain simulations (an independent route: no variational equations), and the figure drawn from
+    the evidence."""
+    import math
+
+    from semifoot_gen import UVPDW, find_gait, simulate, slope_terrain
+    from semifoot_gen.reporting.figures.robust import robust_vs_R_figure
+
+    c = claims.run_one("beyond_robust_vs_R_uvpdw", quick=True)
+    assert c["verdict"] in ("holds", "qualified", "fails"), c["evidence"]
+    assert c["inputs"]["R"] == [0.3, 0.5] and np.all(np.isfinite(c["evidence"]["table"]["gsn_slope"]))
+    p, ctrl = CompassParams(R=0.3), UVPDW(phi=0.01)
+    g = find_gait(p, ctrl)
+    eps, K, T = 1e-5, 150, []
+    for s in (1, -1):
+        d = np.zeros(K)
+        d[0] = s * eps
+        tr = simulate(p, ctrl, g.state, steps=K, terrain=slope_terrain(0.0), disturbances=d, rtol=1e-13, atol=1e-14,
+                      record=False)
+        T.append(np.diff(np.concatenate([[0.0], tr.impacts.t])))
+    fd = math.sqrt(np.sum(((T[0] - T[1]) / (2 * eps)) ** 2))
+    assert c["evidence"]["table"]["gsn_slope"][0] == pytest.approx(fd, rel=1e-5)
+    files = robust_vs_R_figure([c], tmp_path / "r")
+    assert all(f.stat().st_size > 1000 for f in files)

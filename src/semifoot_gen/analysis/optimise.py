@@ -10,7 +10,12 @@ Objectives (all minimised; ``value`` is reported in the objective's own sign):
 * ``loss_per_metre``: heel-strike loss per metre of the UVPDW gait at virtual slope ``phi`` [J/m];
 * ``speed``: the UVPDW gait's speed at ``phi`` [m/s] (maximised);
 * ``slope_range``: the width [rad] of the range of slopes gamma (grid ``gammas``) with a stable
-  passive gait (maximised).
+  passive gait (maximised);
+* ``gsn``: the gait sensitivity norm of the UVPDW gait at ``phi`` (minimised), ``mfpt``: its mean
+  first-passage time [steps] on stochastic terrain (maximised), ``basin``: its basin area on a fixed
+  slice of the section (maximised).  Their gait is continued from the start's gait along the segment
+  to each shape, so the objective is a function of the shape alone; options ``robust`` and the
+  absence of exact shape gradients: analysis/optimise_robust.py.
 
 The search is scipy.optimize.differential_evolution: derivative-free (the gait
 objectives come from Newton solves and are not smooth where a gait family
@@ -32,8 +37,8 @@ import numpy as np
 
 from semifoot_gen.errors import InputError, ParameterError
 
-OBJECTIVES = ("sigma1", "loss_per_metre", "speed", "slope_range")
-MAXIMISED = ("speed", "slope_range")
+OBJECTIVES = ("sigma1", "loss_per_metre", "speed", "slope_range", "gsn", "mfpt", "basin")
+MAXIMISED = ("speed", "slope_range", "mfpt", "basin")
 PENALTY = 1e6  # objective value of a failed gait (minimisation sign)
 
 
@@ -73,12 +78,13 @@ def _bounds_problems(params, bounds, fields) -> list[str]:
 class _Evaluator:
     """The objective as a function of the shape vector, counting evaluations and recording failures."""
 
-    def __init__(self, objective, params, names, alpha, phi, gammas, find_kw):
+    def __init__(self, objective, params, names, alpha, phi, gammas, find_kw, shape_gaits=None):
         self.objective, self.params, self.names = objective, params, names
         self.alpha, self.phi, self.gammas, self.find_kw = alpha, phi, gammas, find_kw
         self.n = 0
         self.failures = []
         self.guess = None
+        self.shape_gaits = shape_gaits  # optimise_robust.ShapeGaits for the robust objectives
 
     def shape(self, x) -> dict:
         return {n: float(v) for n, v in zip(self.names, x)}
@@ -107,6 +113,8 @@ class _Evaluator:
             return impact_singular_values(q, self.alpha)[0], None
         if self.objective == "slope_range":
             return self._slope_range(q)
+        if self.shape_gaits is not None:
+            return self._robust(q)
         ctrl = UVPDW(phi=self.phi)
         q = q.replace(gamma=0.0)
         g = find_gait(q, ctrl, guess=self.guess, **self.find_kw) if self.guess is not None else None
@@ -140,6 +148,20 @@ class _Evaluator:
             return -g.speed, -np.array(S.speed)
         L, d = g.heel_strike_loss, g.step_length
         return L / d, (np.array(S.heel_strike_loss) * d - L * np.array(S.step_length)) / d**2
+
+    def _robust(self, q):
+        from semifoot_gen.analysis.optimise_robust import robust_value
+
+        from semifoot_gen.analysis.optimise_robust import ShapeGaits
+
+        sg = self.shape_gaits
+        if q.replace(gamma=0.0, **{n: getattr(sg.params, n) for n in self.names}) != sg.params:
+            # another walker off the search's segments (the paper's foot, when the start's other fields differ)
+            sg = ShapeGaits(q, self.names, sg.widths, sg.phi, sg.opts, sg.find_kw)
+        q, g, why = sg.gait([float(getattr(q, n)) for n in self.names])
+        if why is not None:
+            return math.nan, why
+        return robust_value(self.objective, q, sg.controller(), g, sg.opts)
 
     def _slope_range(self, q):
         from semifoot_gen import Passive, find_gait
@@ -179,14 +201,15 @@ def foot_shape(params) -> tuple:
 
 def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.2, phi: float = 0.01,
                   gammas=None, maxiter: int = 6, popsize: int = 5, seed: int = 0, gradient_polish: bool = True,
-                  **find_kw) -> FootOptimum:
+                  robust=None, **find_kw) -> FootOptimum:
     """Search a model's foot family for the best foot under ``objective`` (see the module docstring).
 
     params: the parameters of a model with a foot shape (default: that model's own start, for the convex
     feet Table I with rho0 = 0.4 m); bounds: {field: (lo, hi)}
     over e [m], rho0 [m], rho1 [m/rad], rho2 [m/rad^2], psi_toe [rad] (default e in
     [-0.1, 0.1] m); alpha [rad] for sigma1; phi [rad] for the UVPDW objectives;
-    gammas [rad] the slope grid of slope_range (default 0.5 to 8 degrees, 8 points).
+    gammas [rad] the slope grid of slope_range (default 0.5 to 8 degrees, 8 points); robust: the
+    options of the gsn, mfpt and basin objectives (analysis/optimise_robust.py: DEFAULTS).
     Keywords go to find_gait.  Raises InputError listing every bad input.
     """
     from scipy.optimize import differential_evolution
@@ -209,7 +232,8 @@ def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.
         raise InputError("; ".join(problems))
     gammas = np.radians(np.linspace(0.5, 8.0, 8)) if gammas is None else np.asarray(gammas, dtype=float)
     names = list(bounds)
-    ev = _Evaluator(objective, params, names, alpha, phi, gammas, find_kw)
+    ev = _Evaluator(objective, params, names, alpha, phi, gammas, find_kw, _shape_gaits(objective, params, bounds, phi,
+                                                                                       robust, find_kw))
     res = differential_evolution(ev, [tuple(map(float, bounds[n])) for n in names], maxiter=maxiter, popsize=popsize,
                                  seed=seed, polish=objective == "sigma1", tol=1e-8, updating="immediate")
     if gradient_polish and objective in ("speed", "loss_per_metre") and res.fun < PENALTY:
@@ -222,9 +246,23 @@ def optimise_foot(objective: str, params=None, bounds=None, *, alpha: float = 0.
     value = -res.fun if objective in MAXIMISED else res.fun
     if res.fun >= PENALTY:
         value = math.nan
+    settings = dict(alpha=alpha, phi=phi, gammas=gammas.tolist(), maxiter=maxiter, popsize=popsize, seed=seed)
+    if ev.shape_gaits is not None:
+        settings["robust"] = ev.shape_gaits.opts
     return FootOptimum(objective, x, float(value), float(pv) if why is None else math.nan, best, paper, n,
-                       ev.failures, dict(alpha=alpha, phi=phi, gammas=gammas.tolist(), maxiter=maxiter,
-                                         popsize=popsize, seed=seed))
+                       ev.failures, settings)
+
+
+def _shape_gaits(objective, params, bounds, phi, robust, find_kw):
+    """The ShapeGaits of a robust objective (None for the others); InputError for bad ``robust`` options."""
+    from semifoot_gen.analysis.optimise_robust import ROBUST, ShapeGaits, robust_options
+
+    if objective not in ROBUST:
+        if robust is not None:
+            raise InputError(f"robust options apply to the objectives {', '.join(ROBUST)}, not {objective!r}")
+        return None
+    widths = [float(bounds[n][1]) - float(bounds[n][0]) for n in bounds]
+    return ShapeGaits(params, list(bounds), widths, phi, robust_options(robust), find_kw)
 
 
 def _polish(ev, res, box):

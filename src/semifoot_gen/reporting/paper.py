@@ -112,6 +112,8 @@ _DESCR = {
     "beyond_speed_vs_e": "beyond the paper: UVPDW speed and heel-strike loss against e (phi = 0.01 rad)",
     "beyond_optimal_soles": "beyond the paper: the optimal soles (min sigma1; fastest UVPDW) beside the paper's foot",
     "beyond_flip_vs_R": "beyond the paper: the passive gait's first period doubling (and fall) slope against R",
+    "beyond_robust_vs_R": "beyond the paper: GSN, MFPT and basin area against R (compass, passive 3 deg and UVPDW)",
+    "beyond_robust_foot": "beyond the paper: the convex foot of least GSN beside the paper's foot, with MFPT and basin",
     "fig3.npz": "Fig. 3 data: the kneed gait (state, period, speed, multipliers) and three steps of it",
     "fig4.npz": "Fig. 4 data: per m3, time / period s_i and clearance_i [m]; min clearance, scuffs",
 }

@@ -18,6 +18,7 @@ run's (e.g. uvpdw_needs_R): the report, every claim and the summary line say so.
 
 from __future__ import annotations
 
+import functools
 import time
 import traceback
 from pathlib import Path
@@ -26,6 +27,7 @@ import numpy as np
 
 from semifoot_gen.reporting.claims.base import VERDICTS, claim, parameter_family
 from semifoot_gen.reporting.claims.cascade_claims import check_round_feet_flip
+from semifoot_gen.reporting.claims.robust_claims import check_robust_foot, check_robust_vs_R
 from semifoot_gen.reporting.claims.beyond import check_length_vs_radius, check_optimal_foot, check_sigma1_offset, check_speed_vs_e
 from semifoot_gen.reporting.claims.gait_claims import (
     check_rterm_small, check_speed_rises_with_R, check_uvpdw_needs_R, find_gait_robust, gait_family,
@@ -56,6 +58,10 @@ CHECKS = {
     "beyond_length_vs_radius": check_length_vs_radius,
     "beyond_optimal_foot": check_optimal_foot,
     "beyond_round_feet_flip": check_round_feet_flip,  # claims/cascade_claims.py
+    # claims/robust_claims.py
+    "beyond_robust_vs_R_passive": functools.partial(check_robust_vs_R, case="passive"),
+    "beyond_robust_vs_R_uvpdw": functools.partial(check_robust_vs_R, case="uvpdw"),
+    "beyond_robust_foot": check_robust_foot,
 }
 
 
@@ -79,11 +85,15 @@ def quick_inputs() -> dict:
         "beyond_speed_vs_e": dict(e=np.array([-0.01, 0.0, 0.02])),
         "beyond_optimal_foot": dict(quick=True),
         "beyond_round_feet_flip": dict(R_values=np.array([0.0, 0.3]), fall_R=(0.0,), quick=True),
+        "beyond_robust_vs_R_passive": dict(R=np.array([0.3, 0.5])),
+        "beyond_robust_vs_R_uvpdw": dict(R=np.array([0.3, 0.5])),
+        "beyond_robust_foot": dict(quick=True),
     }
 
 
 # the claims that take longest, started first (measured seconds of a full run on 2 cores, README)
-SLOW_FIRST = ("beyond_round_feet_flip", "uvpdw_needs_R", "speed_rises_with_R", "rterm_of_dXg_small", "beyond_optimal_foot", "beyond_speed_vs_e")
+SLOW_FIRST = ("uvpdw_needs_R", "beyond_robust_vs_R_uvpdw", "beyond_robust_vs_R_passive", "beyond_robust_foot",
+              "beyond_round_feet_flip", "speed_rises_with_R", "rterm_of_dXg_small", "beyond_optimal_foot", "beyond_speed_vs_e")
 
 
 def run_one(cid: str, quick: bool = False) -> dict:

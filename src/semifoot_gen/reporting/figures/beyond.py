@@ -75,4 +75,19 @@ def beyond_figures(report, out_dir, quick=False) -> list[Path]:
         from semifoot_gen.reporting.figures.bifurcation import flip_vs_R_figure
 
         files += flip_vs_R_figure(c["evidence"], out_dir / "beyond_flip_vs_R")
+    return files + robust_figures(by_id, out_dir)
+
+
+def robust_figures(by_id, out_dir) -> list[Path]:
+    """The robustness claims' figures (reporting/figures/robust.py), from their evidence."""
+    from semifoot_gen.reporting.figures.robust import robust_foot_figure, robust_vs_R_figure
+
+    files = []
+    cases = [by_id[k] for k in ("beyond_robust_vs_R_passive", "beyond_robust_vs_R_uvpdw")
+             if k in by_id and "table" in by_id[k]["evidence"]]
+    if cases:
+        files += robust_vs_R_figure(cases, out_dir / "beyond_robust_vs_R")
+    c = by_id.get("beyond_robust_foot")
+    if c is not None and "optimum" in c["evidence"]:
+        files += robust_foot_figure(c["evidence"], out_dir / "beyond_robust_foot")
     return files
