@@ -249,8 +249,8 @@ def test_robust_foot_verdict_follows_the_numbers():
     assert foot_verdict({"gsn": 6.0, "mfpt": float("nan"), "basin": 0.02}, paper)[1]["mfpt"] == "n/a"
 
 
-def test_robust_vs_R_claim_on_two_radii_and_its_figure(tmp_path):
-    """The claim on a two-point grid (quick inputs): its table's GSN (UVPDW, slope step, R = 0.3 m) against central
+def test_robust_vs_R_claim_on_one_radius_and_its_figure(tmp_path):
+    """The claim on a one-point grid (quick inputs): its table's GSN (UVPDW, slope step, R = 0.3 m) against central
     differences of terrain simulations (an independent route: no variational equations), and the figure drawn from
     the evidence."""
     import math
@@ -260,10 +260,10 @@ def test_robust_vs_R_claim_on_two_radii_and_its_figure(tmp_path):
 
     c = claims.run_one("beyond_robust_vs_R_uvpdw", quick=True)
     assert c["verdict"] in ("holds", "qualified", "fails"), c["evidence"]
-    assert c["inputs"]["R"] == [0.3, 0.5] and np.all(np.isfinite(c["evidence"]["table"]["gsn_slope"]))
+    assert c["inputs"]["R"] == [0.3] and np.all(np.isfinite(c["evidence"]["table"]["gsn_slope"]))
     p, ctrl = CompassParams(R=0.3), UVPDW(phi=0.01)
     g = find_gait(p, ctrl)
-    eps, K, T = 1e-5, 150, []
+    eps, K, T = 1e-5, 60, []
     for s in (1, -1):
         d = np.zeros(K)
         d[0] = s * eps

@@ -360,3 +360,46 @@ def test_orbit_diagram_walks_the_stable_gait(case):
     if np.all(mu > 1e-6):
         assert float(ds.lyapunov.values[0].sum()) == pytest.approx(float(np.log(mu).sum()), abs=1e-6)
     assert ds.max_lyapunov.values[0] == ds.lyapunov.values[0][0] and int(ds.distinct.values[0]) == 1
+
+
+def _robust_argv(model, params, ctrl):
+    phi = ["--phi", f"{ctrl.phi!r}"] if ctrl.name == "uvpdw" else []
+    return ["--model", model.name, *_set_flags(params), "--controller", ctrl.name, *phi]
+
+
+@pytest.mark.parametrize("model", MODELS, ids=IDS)
+def test_cli_gsn_mfpt_basin_take_the_model(model, tmp_path, capsys):
+    """`semifoot gsn`, `mfpt` and `basin` on the model's anchor gait (tiny meshes), each writing its JSON; the
+    height disturbance and height terrain need the model's ``foothold_height``: without it the command exits with
+    the input code (2) and names the missing capability, no traceback."""
+    from semifoot_gen.cli.args import EXIT_INPUT
+    from semifoot_gen.cli.main import main
+    from semifoot_gen.reporting import outputs
+
+    params, ctrl = anchor(model)
+    base = _robust_argv(model, params, ctrl)
+    g = sg.find_gait(params, ctrl)
+    assert main(["gsn", *base, "--disturbance", "slope", "-o", str(tmp_path / "g.json")]) == 0, capsys.readouterr()
+    rec, _ = outputs.load_json(tmp_path / "g.json")
+    assert rec["gsn"] == pytest.approx(sg.gait_sensitivity_norm(params, ctrl, g, "slope").gsn, rel=1e-9)
+    assert main(["basin", *base, "--grid", "3", "--max-steps", "5", "-o", str(tmp_path / "b.json")]) == 0
+    rec, _ = outputs.load_json(tmp_path / "b.json")
+    o = np.array(rec["outcome"])
+    assert o[tuple(n // 2 for n in o.shape)] == 1  # the centre cell is the fixed point: it reaches the gait
+    capsys.readouterr()
+    rc = main(["gsn", *base, "--disturbance", "height"])
+    out, err = capsys.readouterr()
+    if "foothold_height" in model.capabilities:
+        assert rc == 0 and "gsn (height" in out
+        rc = main(["mfpt", *base, "--terrain", "height", "--sigma", "0.05", "--mesh", "4", "--nodes", "3",
+                   "-o", str(tmp_path / "m.json")])
+        assert rc == 0, capsys.readouterr()
+        # the CLI passes its options through: the same (seeded) chain as the API's; MFPT values: tests/test_robust.py
+        api = sg.mfpt(params, ctrl, sg.height_terrain(0.05), mesh=4, nodes=3)
+        assert outputs.load_json(tmp_path / "m.json")[0]["mfpt"] == pytest.approx(api.mfpt, rel=1e-12)
+    else:
+        assert rc == EXIT_INPUT and f"the {model.name} model has no 'foothold_height'" in err
+        assert "Traceback" not in err
+        rc = main(["mfpt", *base, "--terrain", "height", "--sigma", "0.002", "--mesh", "4", "--nodes", "2"])
+        err = capsys.readouterr().err
+        assert rc == EXIT_INPUT and f"the {model.name} model has no 'foothold_height'" in err

@@ -166,7 +166,14 @@ def solve(mesh, Q: sp.csr_matrix, b: np.ndarray, evaluations: int) -> ChainSolut
     """
     n = Q.shape[0]
     A = (sp.identity(n, format="csc") - Q.tocsc()).tocsc()
-    lu = spla.splu(A)
+    try:
+        lu = spla.splu(A)
+    except RuntimeError as exc:  # "Factor is exactly singular": a set of mesh states that never falls
+        from semifoot_gen.errors import InputError
+
+        raise InputError(f"the chain on this mesh ({n} states) has states that never fall (I - Q is singular: "
+                         f"{exc}): the MFPT is infinite there, or the mesh is too coarse; refine the mesh or "
+                         "raise the disturbance") from None
     m = lu.solve(np.asarray(b, float))
     v = np.full(n, 1.0 / n)
     lam = np.nan

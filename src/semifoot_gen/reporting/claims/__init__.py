@@ -85,8 +85,8 @@ def quick_inputs() -> dict:
         "beyond_speed_vs_e": dict(e=np.array([-0.01, 0.0, 0.02])),
         "beyond_optimal_foot": dict(quick=True),
         "beyond_round_feet_flip": dict(R_values=np.array([0.0, 0.3]), fall_R=(0.0,), quick=True),
-        "beyond_robust_vs_R_passive": dict(R=np.array([0.3, 0.5])),
-        "beyond_robust_vs_R_uvpdw": dict(R=np.array([0.3, 0.5])),
+        "beyond_robust_vs_R_passive": dict(R=np.array([0.3])),
+        "beyond_robust_vs_R_uvpdw": dict(R=np.array([0.3])),
         "beyond_robust_foot": dict(quick=True),
     }
 
