@@ -25,8 +25,9 @@ Objectives (options in ``robust``, defaults in ``DEFAULTS``):
            ``nodes`` disturbance nodes, ``box_walks`` x ``box_steps`` walks for
            the reachable set and ``bisections`` (analysis/terrain_chain.py).
            The convex foot of Table I (rho0 = 0.4 m, phi = 0.01): 37.6 steps
-           at these defaults (40 cells, 6 nodes), against 36.7 at 80 cells and
-           12 nodes (docs/guide/convex-feet.md): the mesh error is a few %.
+           at these defaults (40 cells, 6 nodes), 21.8 at 80 cells and 12
+           nodes: this mesh is far from converged (tens of %), a cheap ranking
+           of feet, not an MFPT to quote; raise ``mesh`` and ``nodes`` for that.
 ``basin``  basin area (analysis/basin.py) on the slice ``plane`` (default the
            first two section coordinates) of fixed ``half_widths`` about the
            fixed point (default 0.1 rad x 0.4 rad/s: the same slice size for

@@ -11,7 +11,8 @@ import numpy as np
 from semifoot_gen.cli import args as A
 from semifoot_gen.cli.args import CLIError
 
-OBJ_NAMES = {"sigma1": "sigma1", "loss": "loss_per_metre", "speed": "speed", "slope-range": "slope_range"}
+OBJ_NAMES = {"sigma1": "sigma1", "loss": "loss_per_metre", "speed": "speed", "slope-range": "slope_range",
+             "gsn": "gsn", "mfpt": "mfpt", "basin": "basin"}
 
 
 def _axes(texts, problems) -> dict:
@@ -137,7 +138,9 @@ def register(sub) -> None:
                        description="Searches e [m], rho0 [m], rho1 [m/rad], rho2 [m/rad^2], psi_toe [rad] within bounds "
                        "for the smallest sigma1 of N at --alpha (sigma1), the least heel-strike loss per metre (loss) "
                        "or highest speed (speed) of the UVPDW gait at --phi, or the widest range of slopes with a "
-                       "stable passive gait (slope-range).  Writes optimum.json and optimal_sole.png/.pdf.",
+                       "stable passive gait (slope-range), or the most robust UVPDW gait at --phi: the least gait "
+                       "sensitivity norm (gsn), the longest mean first-passage time on rough slopes (mfpt), the "
+                       "largest basin area (basin).  Writes optimum.json and optimal_sole.png/.pdf.",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     from semifoot_gen.models import registry
 

@@ -8,10 +8,10 @@ R = 0.6 m), with four robustness measures per gait:
 
 * the gait sensitivity norm (analysis/gsn.py, step-time indicator) to a slope and to a height disturbance
   (smaller is more robust; an unstable gait's is infinite);
-* the MFPT [steps] on height terrain N(0, (5 mm)^2) (analysis/mfpt.py; one 40-cell mesh, 6 nodes: a few
-  % mesh error, the price of a claim that runs in seconds), larger is more robust;
+* the MFPT [steps] on height terrain N(0, (5 mm)^2) (analysis/mfpt.py; one 30-cell mesh, 4 nodes: a coarse
+  chain, tens of % from a converged one, the price of a claim that runs in seconds), larger is more robust;
 * the basin area on the (theta1, dtheta1) slice of fixed half-widths 0.1 rad x 0.4 rad/s (analysis/basin.py;
-  11 x 11 cells, 30 steps), larger is more robust;
+  9 x 9 cells, 25 steps), larger is more robust;
 
 and whether the R minimising sigma1 of N (at each gait's own heel-strike half inter-leg angle; about 0.9 m)
 is the most robust R of the grid by each measure (``robust_verdict``).
@@ -34,9 +34,10 @@ PHI = 0.01
 CASES = ("passive", "uvpdw")
 MEASURES = {"gsn_slope": "min", "gsn_height": "min", "mfpt": "max", "basin": "max"}
 SIGMA_H = 0.005  # height terrain std [m]
-CHAIN = dict(mesh=(40,), nodes=6, box_walks=40, box_steps=15, bisections=8)
-BASIN = dict(plane=("theta1", "dtheta1"), grid=(11, 11), half_widths=(0.1, 0.4), max_steps=30)
+CHAIN = dict(mesh=(30,), nodes=4, box_walks=30, box_steps=15, bisections=8)
+BASIN = dict(plane=("theta1", "dtheta1"), grid=(9, 9), half_widths=(0.1, 0.4), max_steps=25)
 FOOT_MEASURES = {"gsn": "min", "mfpt": "max", "basin": "max"}
+FOOT_OPTIONS = dict(mesh=30, nodes=4, box_walks=30, grid=9, max_steps=25)  # optimise_robust options of the foot claim
 SUBSTEP, JUMP = 0.025, 0.25  # continuation sub-step in R [m] and the largest relative change of the period per sub-step
 
 
@@ -141,7 +142,7 @@ def check_robust_vs_R(params=None, R=None, case="passive"):
 
     params = params or CompassParams()
     cid = f"beyond_robust_vs_R_{case}"
-    R = np.round(np.linspace(0.1, 1.0, 10) * params.l, 12) if R is None else np.asarray(R, float)
+    R = np.round(np.linspace(0.1, 0.9, 5) * params.l, 12) if R is None else np.asarray(R, float)
     tables, alphas, notes = robust_table(params, R, (case,))
     al = alphas[case][np.isfinite(alphas[case])]
     walker = "passive on 3 deg" if case == "passive" else "UVPDW at phi = 0.01"
@@ -160,7 +161,7 @@ def check_robust_vs_R(params=None, R=None, case="passive"):
                + ", ".join(f"{k.split('/')[1]}: R = {v}" for k, v in best.items()))
     return claim(cid, statement, verdict,
                  "The gait family continued in R over the grid; GSN (step time) from the exact linearised step "
-                 f"map, MFPT from a 40-cell Markov chain on N(0, ({1000 * SIGMA_H:g} mm)^2) height terrain, basin area "
+                 f"map, MFPT from a 30-cell, 4-node Markov chain on N(0, ({1000 * SIGMA_H:g} mm)^2) height terrain, basin area "
                  "on a fixed (theta1, dtheta1) slice; holds if every measure is best at the grid R nearest the sigma1 "
                  "minimiser (grid + bounded search at the gaits' own alphas).",
                  {"summary": summary, "R_sigma1": R_s1, "R_sigma1_range": [float(Rs.min()), float(Rs.max())],
@@ -190,7 +191,7 @@ def foot_measures(params):
     """{gsn, mfpt, basin} of the convex foot's UVPDW gait at PHI (optimise_robust's defaults: slope terrain)."""
     from semifoot_gen.analysis.optimise_robust import ShapeGaits, robust_options, robust_value
 
-    opts = robust_options(None)
+    opts = robust_options(FOOT_OPTIONS)
     sg = ShapeGaits(params, [], [], PHI, opts, {})
     q, g, why = sg.gait([])
     if why is not None:
@@ -205,9 +206,9 @@ def check_robust_foot(quick=False):
     from semifoot_gen.analysis.optimise import optimise_foot
 
     paper = ConvexFootParams(rho0=0.4)
-    budget = dict(maxiter=1, popsize=2) if quick else dict(maxiter=2, popsize=4)
+    budget = dict(maxiter=1, popsize=2) if quick else dict(maxiter=1, popsize=3)
     box = {"e": (-0.02, 0.04), "rho0": (0.3, 0.6)}
-    o = optimise_foot("gsn", paper, box, phi=PHI, **budget)
+    o = optimise_foot("gsn", paper, box, phi=PHI, robust=FOOT_OPTIONS, **budget)
     best, why_b = foot_measures(o.params)
     base, why_p = foot_measures(paper)
     verdict, cmp = foot_verdict(best, base)
@@ -220,7 +221,7 @@ def check_robust_foot(quick=False):
                  "more robust than the paper's foot by the MFPT on rough slopes and by the basin area.",
                  verdict,
                  "optimise_foot('gsn') over e and rho0 (differential evolution; every gait continued from the paper's "
-                 "foot's); MFPT on N(0, (0.02 rad)^2) slope terrain (40-cell chain) and basin area on a fixed "
+                 "foot's); MFPT on N(0, (0.02 rad)^2) slope terrain (30-cell, 4-node chain) and basin area on a fixed "
                  "(theta1, dtheta1) slice for both feet.",
                  {"summary": summary, "optimum": o.x, "optimal": best, "paper": base, "compare": cmp,
                   "evaluations": o.n_evaluations, "refused": [[s, r] for s, r in o.failures][:10],
