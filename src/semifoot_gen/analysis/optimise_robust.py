@@ -79,11 +79,13 @@ class ShapeGaits:
         self._start = None
 
     def controller(self):
+        """The UVPDW controller at phi of every gait here."""
         from semifoot_gen import UVPDW
 
         return UVPDW(phi=self.phi)
 
     def start(self):
+        """The start's gait (find_gait's default search, once)."""
         from semifoot_gen import find_gait
 
         if self._start is None:

@@ -42,6 +42,7 @@ SUBSTEP, JUMP = 0.025, 0.25  # continuation sub-step in R [m] and the largest re
 
 
 def case_walker(params, case):
+    """(params on the case's ground, controller): passive on GAMMA, or UVPDW at PHI on level ground."""
     from semifoot_gen import UVPDW, Passive
 
     return (params.replace(gamma=GAMMA), Passive()) if case == "passive" else (params.replace(gamma=0.0), UVPDW(phi=PHI))
