@@ -202,3 +202,30 @@ def test_bad_controller_and_params():
         simulate(CompassParams(), "passive", UV_START)
     with pytest.raises(ParameterError, match="massive legs"):
         simulate(CompassParams(m=0.0, R=1.0), Passive(), UV_START)
+
+
+def test_a_non_finite_start_stops_at_once_and_a_bad_derivative_width_is_refused():
+    """A NaN (or inf) state makes every step size NaN: the integrator must stop at the first check, not after
+    max_steps tries (here 10^9, hours).  Run in a subprocess so that a regression fails on its timeout, not by hanging.
+    The compiled step fills 0, d or d + len(p) + len(c) derivative columns only: any other width is refused."""
+    import subprocess
+    import sys
+
+    code = ("import numpy as np\n"
+            "from semifoot_gen import CompassParams, Passive\n"
+            "from semifoot_gen.analysis.engine import prepare\n"
+            "eng = prepare(CompassParams(gamma=0.05), Passive(), max_steps=10**9)\n"
+            "for bad in (np.nan, np.inf):\n"
+            "    status, k = eng.walk(np.array([0.2, bad, -1.0, 0.5]), 3)[:2]\n"
+            "    assert k == 0, k\n"
+            "print('stopped')\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "stopped" in r.stdout, r.stderr
+
+    from semifoot_gen.analysis.engine import prepare
+    from semifoot_gen.analysis.gait import Solver
+    from semifoot_gen.hybrid import newton as NW
+
+    slv = Solver(prepare(CompassParams(gamma=0.05), Passive()), 1e-10, 20, 1e-6, NW.EXACT, 4)
+    with pytest.raises(InputError, match="m=4 derivative columns: 0, 3"):
+        slv.step(np.array([0.2, -1.0, -0.5]), 4)

@@ -89,8 +89,11 @@ class Solver:
     def step(self, x, m=None):
         """(engine status, P(x), DP, EV, DEV): one step with m derivative columns (default: dP/dx when exact)."""
         e, mod = self.eng, self.model
+        d = mod.n_section
         if m is None:
-            m = mod.n_section if self.scheme == NW.EXACT else 0
+            m = d if self.scheme == NW.EXACT else 0
+        if m not in (0, d, d + e.p.size + e.c.size):  # the compiled step fills exactly these widths
+            raise InputError(f"m={m!r} derivative columns: 0, {d} (dP/dx) or {d + e.p.size + e.c.size} (dP/d[x, p, c])")
         return NW.step_map_var(*self._args(m > mod.n_section), np.ascontiguousarray(x, float), e.p, e.c, e.opts,
                                mod.n_state, mod.n_aux, int(m))
 

@@ -259,6 +259,8 @@ def integrate_event(rhs, fjac, event, check, mode, t0, y0, p, c, t_max, rtol, at
     ts[0] = t
     SM.put_row(ys, 0, y)
     nrec = 1
+    if not _finite(y):  # a NaN start would make every step size NaN and loop to max_steps
+        return UNDERFLOW, 0, t, y, ts, ys, nrec, 0
     code = deriv(rhs, fjac, mode, t, y, p, c, K[0], nv, d, Jb)
     if code != 0:
         return ABORT, code, t, y, ts, ys, nrec, 0
