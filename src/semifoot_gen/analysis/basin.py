@@ -7,11 +7,16 @@ compiled batch per step (hybrid/batch.py), until it falls, reaches a known
 gait (within ``tol`` of x*, or of any state of ``gait.states`` for a period-n
 gait; relative to each coordinate's scale) or runs out of ``max_steps``.
 
-Outcomes: 0 fell, 1 reached the gait, 2 step limit.  The basin area is the
+Outcomes: 0 fell, 1 reached the gait, 2 step limit, 3 failed (the walk of
+that cell raised; its ``status`` says why, and the sweep goes on).  The basin area is the
 reaching cells' count times the cell area (units of the two coordinates); the
 largest inscribed disc is the distance from x* to the nearest cell centre that
 does not reach the gait, in coordinates scaled by the slice's half-widths
 (1 = the slice's edge).
+
+The cells walk in this process (``store=None``) or on the atlas engine
+(``store=`` a Zarr directory: chunks of cells on Dask, resumable, a store of
+another slice refused with the differences); both give the same numbers.
 """
 
 from __future__ import annotations
@@ -20,13 +25,11 @@ import dataclasses
 
 import numpy as np
 
+from semifoot_gen.analysis.basin_walk import FAILED, FELL, LIMIT, REACHED, walk_cells
 from semifoot_gen.analysis.engine import full_state, prepare
 from semifoot_gen.errors import InputError
-from semifoot_gen.hybrid import layout as L
-from semifoot_gen.hybrid import variational as V
-from semifoot_gen.hybrid.batch import step_batch
 
-FELL, REACHED, LIMIT = 0, 1, 2
+__all__ = ["Basin", "basin", "FELL", "REACHED", "LIMIT", "FAILED"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,6 +45,13 @@ class Basin:
     disc_radius: float  # scaled (1 = the slice's half-width)
     half_widths: np.ndarray
     indices: tuple  # section indices of the plane's coordinates
+    status: np.ndarray | None = None  # per cell: "fell", "reached the gait", "step limit" or "error: ..."
+    store: str | None = None  # the Zarr store of the cells (atlas engine), None if walked in process
+
+    @property
+    def failed(self) -> int:
+        """Cells whose walk raised (outcome FAILED)."""
+        return int(np.sum(self.outcome == FAILED))
 
     def cell_state(self, index) -> np.ndarray:
         """The section point of the cell at ``index`` (a tuple of grid indices)."""
@@ -58,7 +68,8 @@ class Basin:
 
         fig, ax = plt.subplots(figsize=(5, 4))
         if self.outcome.ndim == 2:
-            ax.pcolormesh(self.axes[1], self.axes[0], self.outcome, shading="nearest", cmap="viridis", vmin=0, vmax=2)
+            ax.pcolormesh(self.axes[1], self.axes[0], np.where(self.outcome == FAILED, np.nan, self.outcome),
+                          shading="nearest", cmap="viridis", vmin=0, vmax=2)
             ax.set_xlabel(self.plane[1]), ax.set_ylabel(self.plane[0])
             ax.plot(self.fixed_point[self.indices[1]], self.fixed_point[self.indices[0]], "r+", ms=12)
         else:
@@ -71,8 +82,14 @@ class Basin:
 
 
 def basin(params, controller, gait, plane=(0, 1), grid=(41, 41), *, half_widths=None, tol: float = 1e-6,
-          max_steps: int = 200, rtol: float = 1e-10, atol: float = 1e-12, min_alpha: float = 0.01) -> Basin:
-    """The basin slice of ``gait`` (module docstring); ``half_widths`` default 0.5 |x*_i| (0.1 where x*_i = 0)."""
+          max_steps: int = 200, rtol: float = 1e-10, atol: float = 1e-12, min_alpha: float = 0.01, store=None,
+          chunk=None, client=None, scheduler=None, workers=None, progress: bool = False) -> Basin:
+    """The basin slice of ``gait`` (module docstring); ``half_widths`` default 0.5 |x*_i| (0.1 where x*_i = 0).
+
+    ``store=None``: the cells walk in this process (``workers`` threads, default 1, chunks of ``chunk``
+    cells); ``store=PATH``: on the atlas engine (a Zarr directory, chunked and resumable), on ``client`` /
+    ``scheduler`` / an embedded LocalCluster of ``workers`` processes (default one per core).
+    """
     eng = prepare(params, controller, rtol=rtol, atol=atol, min_alpha=min_alpha)
     model = eng.model
     names = model.section_names
@@ -97,39 +114,37 @@ def basin(params, controller, gait, plane=(0, 1), grid=(41, 41), *, half_widths=
     for k, i in enumerate(idx):
         X[:, i] = mesh[k].ravel()
     scale = np.maximum(np.abs(xs), 1e-3)
-    outcome, steps = _walk_cells(eng, X, targets, scale, tol, max_steps)
-    outcome, steps = outcome.reshape(grid), steps.reshape(grid)
+    walk = (targets, scale, float(tol), int(max_steps), dict(rtol=rtol, atol=atol, min_alpha=min_alpha))
+    how = dict(store=store, chunk=chunk, client=client, scheduler=scheduler, workers=workers, progress=progress)
+    cells = _cells(eng, params, controller, X, walk, **how)
+    outcome, steps = cells["outcome"].reshape(grid), cells["steps"].reshape(grid)
     cell = np.prod([ax[1] - ax[0] for ax in axes])
     scaled = np.stack([(m - xs[i]) / h for m, i, h in zip(mesh, idx, hw)], axis=-1)
     dist = np.linalg.norm(scaled, axis=-1)
     out = dist[outcome != REACHED]
-    b = Basin(tuple(names[i] for i in idx), axes, outcome, steps, xs, float(np.sum(outcome == REACHED) * cell),
-              float(out.min()) if out.size else float("inf"), hw, tuple(idx))
-    return b
+    return Basin(tuple(names[i] for i in idx), axes, outcome, steps, xs, float(np.sum(outcome == REACHED) * cell),
+                 float(out.min()) if out.size else float("inf"), hw, tuple(idx), cells["status"].reshape(grid),
+                 None if store is None else str(store))
 
 
-def _walk_cells(eng, X, targets, scale, tol, max_steps):
-    model = eng.model
-    N = X.shape[0]
-    outcome = np.full(N, LIMIT)
-    steps = np.zeros(N, np.int64)
-    Y = np.array([model.full_state(x, eng.p) for x in X])
-    live = np.flatnonzero(np.all(np.isfinite(Y), axis=1))
-    outcome[np.setdiff1d(np.arange(N), live)] = FELL
-    P = np.tile(eng.p, (N, 1))
-    C = np.tile(eng.c, (N, 1))
-    for _ in range(int(max_steps)):
-        if live.size == 0:
-            break
-        st, Y1, _ = step_batch(*eng.funcs, V.NULL_FLOW_JAC, V.NULL_JUMP_JAC, np.ascontiguousarray(Y[live]), P[live],
-                               C[live], eng.opts, model.n_aux)
-        ok = st == L.WALKED
-        outcome[live[~ok]] = FELL
-        live, Y1 = live[ok], Y1[ok]
-        steps[live] += 1
-        x1 = np.array([model.section_point(y, eng.p) for y in Y1]).reshape(-1, model.n_section)
-        near = np.min(np.max(np.abs(x1[:, None, :] - targets[None]) / scale, axis=2), axis=1) < tol
-        outcome[live[near]] = REACHED
-        live, Y = live[~near], Y
-        Y[live] = Y1[~near]
-    return outcome, steps
+def _cells(eng, params, controller, X, walk, *, store, chunk, client, scheduler, workers, progress) -> dict:
+    """{outcome, steps, status} of the cells X: walked in this process or on the atlas engine (``store``)."""
+    from semifoot_gen.analysis.chunked import in_process
+    import semifoot_gen.atlases.basin_points as worker
+
+    targets, scale, tol, max_steps, engine_kw = walk
+    if store is None:
+        if client is not None or scheduler is not None:
+            raise InputError("client= / scheduler= run on the atlas engine: give store= (a directory) as well")
+        return in_process(lambda a, _: walk_cells(eng, a, targets, scale, tol, max_steps), X, np.zeros(len(X)),
+                          workers, worker.DEFAULT_CHUNK if chunk is None else chunk)
+    import semifoot_gen.atlases.engine as engine
+    from semifoot_gen.atlases.rows import make_row_spec, read_rows
+    from semifoot_gen.atlases.store import store_path
+
+    problem = {"targets": targets.tolist(), "scale": scale.tolist(), "tol": tol, "max_steps": max_steps,
+               "engine": {k: float(v) for k, v in engine_kw.items()}}
+    spec = make_row_spec(params, controller, "basin_cells", problem, {"cells": X}, chunk, worker.DEFAULT_CHUNK)
+    path = store_path(store)
+    engine.run(spec, path, client=client, scheduler=scheduler, workers=workers, progress=progress, worker=worker)
+    return read_rows(path, ("outcome", "steps", "status"))

@@ -21,7 +21,10 @@ import time
 
 import numpy as np
 
+from semifoot_gen.analysis import chain_rows as CR
 from semifoot_gen.analysis import markov as MK
+from semifoot_gen.analysis.chain_rows import chain_problem
+from semifoot_gen.analysis.chunked import in_process
 from semifoot_gen.analysis.terrain import Terrain, check_terrain
 from semifoot_gen.errors import CapabilityError, InputError
 from semifoot_gen.models.registry import model_of
@@ -58,12 +61,15 @@ class MFPTResult:
     evaluations: int
     seconds: float
     convention: str = CONVENTION
+    failed: int = 0  # mesh states whose transitions failed (counted as falls at once: the MFPT is then a lower bound)
+    store: str | None = None  # the Zarr store of the transition rows (atlas engine), None if computed in process
 
     def as_dict(self) -> dict:
         return {"mfpt": self.mfpt, "mfpt_metastable": self.mfpt_metastable, "lambda2": self.lambda2,
                 "convergence": [list(c) for c in self.convergence], "converged": self.converged, "tol": self.tol,
                 "method": self.method, "terrain": dataclasses.asdict(self.terrain), "coordinates": list(self.coordinates),
-                "evaluations": self.evaluations, "seconds": self.seconds, "convention": self.convention}
+                "evaluations": self.evaluations, "seconds": self.seconds, "convention": self.convention,
+                "failed": self.failed, "store": self.store}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,48 +101,74 @@ def _sizes(mesh, default: tuple) -> tuple:
     return sizes
 
 
-def chain_problem(params, controller, terrain, nodes=None, **options):
-    """The chain problem of this walker on this terrain: the model's reduced exact chain, or the generic one."""
-    model = model_of(params)
-    exact = model.capabilities.get("exact_terrain")
-    if exact is not None and terrain.kind in exact.kinds and not options.get("integrate", False):
-        try:
-            return exact.ReducedChain(params, terrain, **({} if nodes is None else {"nodes": nodes})), "exact"
-        except CapabilityError:
-            pass
-    from semifoot_gen.analysis.terrain_chain import StepMapChain
-
-    opts = {k: v for k, v in options.items() if k != "integrate"}
-    return StepMapChain(params, controller, terrain, nodes=nodes or 20, **opts), "step_map"
-
-
-def mfpt(params, controller, terrain: Terrain, mesh=None, *, nodes=None, tol: float = 0.01, **options) -> MFPTResult:
+def mfpt(params, controller, terrain: Terrain, mesh=None, *, nodes=None, tol: float = 0.01, store=None, chunk=None,
+         client=None, scheduler=None, workers=None, progress: bool = False, **options) -> MFPTResult:
     """Mean first-passage time (steps completed before the fall) of the walker on the stochastic terrain.
 
     ``mesh``: points per axis of the section's mesh (an int: a study at n/4, n/2, n; a sequence: those
     sizes); ``nodes``: quadrature nodes of the disturbance.  Options of the generic chain
     (analysis/terrain_chain.py) pass through ``options``.  See the module docstring for the convention.
+
+    The transition rows (every mesh state of every mesh of the study, on every node: the step-map
+    evaluations) are computed
+    ``store=None``  in this process, on ``workers`` threads (default 1), chunks of ``chunk`` states;
+    ``store=PATH``  on the atlas engine (a Zarr directory: chunked, resumable; a store of another problem
+                    or mesh is refused with the differences), on ``client`` / ``scheduler`` / an embedded
+                    LocalCluster of ``workers`` processes (default one per core); ``progress`` a bar on stderr.
+    Both give the same numbers.  A state whose transitions fail is recorded (the store's ``status``) and
+    counted as a fall at once (``failed`` in the result: the MFPT is then a lower bound).
     """
     check_terrain(terrain)
     t0 = time.perf_counter()
     problem, method = chain_problem(params, controller, terrain, nodes, **options)
     sizes = _sizes(mesh, problem.default_mesh)
-    study, sol, evals = [], None, 0
+    grids = [problem.mesh(n) for n in sizes]
+    states = [g.states() for g in grids]
+    X = np.concatenate([s[0] for s in states])
+    lay = np.concatenate([s[1] for s in states])
+    how = dict(store=store, chunk=chunk, client=client, scheduler=scheduler, workers=workers, progress=progress)
+    rows = _rows(problem, method, (params, controller, terrain, nodes, options, sizes), X, lay, **how)
+    study, sol, evals, start = [], None, 0, 0
     st_t, st_l, st_w, st_b = problem.start_transition()
-    for n in sizes:
-        grid = problem.mesh(n)
-        states, layers = grid.states()
-        targets, tlayers, weights, b = problem.transitions(states, layers)
-        Q = MK.assemble(grid, targets, tlayers, weights)
-        evals += targets.shape[0] * targets.shape[1]
-        sol = MK.solve(grid, Q, b, evals)
-        value = sol.value(st_t, st_l, st_w, st_b)
-        study.append((grid.size, value, sol.mfpt_metastable))
+    for grid in grids:
+        sl = slice(start, start + grid.size)
+        start = sl.stop
+        Q = MK.assemble(grid, rows["target"][sl], rows["target_layer"][sl], rows["weight"][sl])
+        evals += rows["weight"][sl].size
+        sol = MK.solve(grid, Q, rows["landed"][sl], evals)
+        study.append((grid.size, sol.value(st_t, st_l, st_w, st_b), sol.mfpt_metastable))
     conv = len(study) >= 2 and abs(study[-1][1] - study[-2][1]) <= tol * abs(study[-1][1])
     pts, lay = sol.mesh.states()
     return MFPTResult(study[-1][1], sol.mfpt_metastable, sol.lambda2, sol.qsd, pts, lay, tuple(problem.names),
-                      tuple(study), bool(conv),
-                      float(tol), method, terrain, evals, time.perf_counter() - t0)
+                      tuple(study), bool(conv), float(tol), method, terrain, evals, time.perf_counter() - t0,
+                      failed=int(np.sum(rows["status"] != CR.OK)), store=None if store is None else str(store))
+
+
+def _rows(problem, method, request, X, lay, *, store, chunk, client, scheduler, workers, progress) -> dict:
+    """The transition rows of the states X (layers ``lay``): in process, or on the atlas engine (``store``)."""
+    import semifoot_gen.atlases.chain_points as worker
+
+    if store is None:
+        if client is not None or scheduler is not None:
+            raise InputError("client= / scheduler= run on the atlas engine: give store= (a directory) as well")
+        return in_process(lambda a, b: CR.rows(problem, a, b), X, lay, workers,
+                          worker.DEFAULT_CHUNK if chunk is None else chunk)
+    import semifoot_gen.atlases.engine as engine
+    from semifoot_gen.atlases.rows import make_row_spec, read_rows
+    from semifoot_gen.atlases.spec import _plain
+    from semifoot_gen.atlases.store import store_path
+
+    params, controller, terrain, nodes, options, sizes = request
+    gait = options.get("gait")
+    plain = {k: _plain(v) for k, v in sorted(options.items()) if k != "gait"}
+    spec = make_row_spec(params, controller, "mfpt_rows", {
+        "method": method, "terrain": terrain.kind, "sigma": float(terrain.sigma),
+        "mean": None if terrain.mean is None else float(terrain.mean), "nodes": nodes, "node_count": CR.node_count(problem),
+        "options": plain, "gait": None if gait is None else [float(v) for v in gait.state], "mesh": list(sizes)},
+        {"states": X, "layers": lay}, chunk, worker.DEFAULT_CHUNK, {} if gait is None else {"gait": gait})
+    path = store_path(store)
+    engine.run(spec, path, client=client, scheduler=scheduler, workers=workers, progress=progress, worker=worker)
+    return read_rows(path, ("target", "target_layer", "weight", "landed", "status"))
 
 
 def mfpt_monte_carlo(params, controller, terrain: Terrain, runs: int = 2000, *, max_steps: int = 100_000, seed=0,

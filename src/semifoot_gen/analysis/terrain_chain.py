@@ -27,6 +27,8 @@ cells where no walker goes).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.special import ndtr
 
@@ -71,11 +73,20 @@ class StepMapChain:
         self.names = tuple(self.model.section_names) + ("previous disturbance",)
         self.default_mesh = (100, 200, 400)
         self.evaluations = 0
-        self.rng = np.random.default_rng(seed)
-        self.sample = self._reach(self.rng, box_walks, box_steps)
+        self._box = (int(box_walks), int(box_steps), seed)
+
+    @functools.cached_property
+    def sample(self) -> list:
+        """[(post-impact full state, its disturbance)] of the seeded walks on the terrain (built on first use:
+        a worker that only evaluates rows never walks them)."""
+        walks, steps, seed = self._box
+        return self._reach(np.random.default_rng(seed), walks, steps)
+
+    @functools.cached_property
+    def scale(self) -> np.ndarray:
+        """(D,) the sample's spread per section coordinate, the units of the mesh's Voronoi distances."""
         pts = np.array([self.ground.section(y, d) for y, d in self.sample])
-        self.lo, self.hi = pts.min(axis=0), pts.max(axis=0)
-        self.scale = np.maximum(pts.std(axis=0), 1e-9 * np.maximum(1.0, np.abs(pts).max(axis=0)))
+        return np.maximum(pts.std(axis=0), 1e-9 * np.maximum(1.0, np.abs(pts).max(axis=0)))
 
     def mesh(self, n: int):
         """n cells per layer: n sample states (spread evenly through the sample) walked one step on each node."""

@@ -5,11 +5,30 @@ without a shared file system works as well); the client writes a chunk's
 arrays and then its marker as soon as the chunk's result arrives.  A worker
 left running after its client was killed can therefore never write.
 
+What is computed is a *worker module* (``worker=``; default atlases/points.py, the gait atlas), which
+defines the whole protocol (every worker module defines all six):
+
+``LABEL``                          str: the name in progress lines, task keys and messages
+``warm(spec) -> dict``             compile (or load numba's cache) where it runs; the array sizes the
+                                   store needs (``sizes``, e.g. {"state": n, ...}) and ``"seconds"``.
+                                   Bad options raise InputError / ParameterError here, before any chunk
+``run_chunk(spec, index, sizes)``  -> {"index", "arrays" {name: array of the chunk's region}, "points",
+                                   "seconds"}: one chunk, where it runs; a point's failure is data (a
+                                   status), never an exception
+``sizes_of(group) -> dict``        the sizes, read back from an existing store's zarr group
+``template(spec, sizes, attrs)``   -> (xarray Dataset, encoding) of the empty store (store.create)
+``attributes(spec) -> dict``       the store's attrs (provenance: parameters, options, versions)
+
+The spec (atlases/spec.py ``AtlasSpec`` or a subclass) gives the chunking (``chunks()``, ``slices``,
+``size``) and the ``fingerprint()`` that decides whether a store is resumed or refused.  Worker
+modules: atlases/points.py (gait atlas), atlases/orbit_points.py (orbit diagram),
+atlases/chain_points.py (MFPT transition rows), atlases/basin_points.py (basin cells).
+
 By default the engine starts an embedded ``LocalCluster`` with one worker
 process per core (``processes=True, threads_per_worker=1``); ``scheduler=``
 (an address) or ``client=`` (a ``dask.distributed.Client``) use an existing
-cluster.  Before the chunks, every worker runs one find_gait at the first
-grid point (numba compiles or loads its cache once per worker process).
+cluster.  Before the chunks, every worker runs ``worker.warm`` (numba compiles or loads its cache once
+per worker process).
 """
 
 from __future__ import annotations
@@ -30,7 +49,6 @@ from semifoot_gen.reporting.outputs import probe_writable
 
 import semifoot_gen.atlases.points as points
 import semifoot_gen.atlases.store as store
-from semifoot_gen.atlases.meta import attributes
 from semifoot_gen.atlases.spec import AtlasSpec
 
 
@@ -116,7 +134,8 @@ def describe(client) -> str:
 
 
 def warm_workers(client, spec: AtlasSpec, progress: bool = False, worker=points) -> dict:
-    """Run ``worker.warm`` (default points.warm) once on every worker (in its task thread); the model's array sizes."""
+    """Run ``worker.warm`` (default points.warm) once on every worker (in its task thread); its array sizes
+    (the first worker's), the slowest worker's ``seconds`` and the number of ``workers``."""
     addrs = sorted(client.scheduler_info().get("workers", {}))
     if not addrs:
         client.wait_for_workers(1, timeout=120)
@@ -124,14 +143,14 @@ def warm_workers(client, spec: AtlasSpec, progress: bool = False, worker=points)
     # other workers allowed: a worker that dies while compiling is replaced under a new address
     futs = [client.submit(worker.warm, spec, workers=[a], allow_other_workers=True, pure=False, key=f"atlas-warm-{a}")
             for a in addrs]
-    watch = Watch(getattr(worker, "LABEL", "atlas"), enabled=progress)
+    watch = Watch(worker.LABEL, enabled=progress)
     try:
         results = [_result(f) for f in _as_they_finish(client, futs, watch, "numba compiling (or loading its cache) "
                                                        "on every worker before the first chunk")]
     except (InputError, ParameterError, TypeError) as exc:
-        raise InputError(f"find_gait options {spec.find_kw}: {' '.join(str(exc).split())}") from None
-    return {"state": results[0]["state"], "multiplier": results[0]["multiplier"],
-            "seconds": max(r["seconds"] for r in results), "workers": len(addrs)}
+        what = f"find_gait options {spec.find_kw}" if spec.find_kw else f"{worker.LABEL} warm-up"
+        raise InputError(f"{what}: {' '.join(str(exc).split())}") from None
+    return {**results[0], "seconds": max(r["seconds"] for r in results), "workers": len(addrs)}
 
 
 def _result(fut):
@@ -186,9 +205,9 @@ def run_chunks(client, spec: AtlasSpec, group, todo: list, progress: bool, done_
     """Compute the chunks ``todo`` (``worker.run_chunk``) on the cluster and write each as it arrives; the points computed."""
     from tqdm import tqdm
 
-    sizes = getattr(worker, "sizes_of", store.sizes_of)(group)
+    sizes = worker.sizes_of(group)
     arrays = store.open_arrays(group)
-    label = getattr(worker, "LABEL", "atlas")
+    label = worker.LABEL
     futs = [client.submit(worker.run_chunk, spec, idx, sizes, pure=False, key=f"{label}-chunk-{'-'.join(map(str, idx))}")
             for idx in todo]
     computed = 0
@@ -216,9 +235,8 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
     """Fill the store at ``path`` (created if absent); returns what was done (chunks, points, seconds).
 
     The store's lock is taken first: a second run on the same store refuses at once, naming the first.
-    ``worker``: the module that computes a chunk where it runs (default points, the gait atlas): its
-    ``warm(spec)``, ``run_chunk(spec, index, sizes)``, ``template`` (the store's layout, store.create) and
-    ``attributes(spec)``; another kind of store (the orbit diagram) brings its own.
+    ``worker``: the module that computes a chunk where it runs (default points, the gait atlas), with the
+    protocol of the module docstring; another kind of store (orbit diagram, MFPT rows, basin) brings its own.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -240,13 +258,13 @@ def run(spec: AtlasSpec, path, *, client=None, scheduler=None, workers=None, pro
 
 
 def _fill(client, spec: AtlasSpec, path: Path, stored, progress: bool, attrs, worker=points) -> dict:
-    label = getattr(worker, "LABEL", "atlas")
+    label = worker.LABEL
     if progress:
         print(f"{label}: {describe(client)}", file=sys.stderr, flush=True)
     sizes = warm_workers(client, spec, progress, worker)
     if stored is None:
-        attrs = attrs if attrs is not None else getattr(worker, "attributes", attributes)(spec)
-        store.create(path, spec, sizes, attrs, getattr(worker, "template", None))
+        attrs = attrs if attrs is not None else worker.attributes(spec)
+        store.create(path, spec, sizes, attrs, worker.template)
     group = store.open_group(path)
     todo = store.pending(group, spec, path, say=lambda text: print(f"{label}: {text}", file=sys.stderr, flush=True))
     already = len(spec.chunks()) - len(todo)

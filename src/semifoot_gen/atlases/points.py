@@ -1,5 +1,8 @@
 """One atlas chunk, computed where it runs (a Dask worker): gaits point by point, never raising for a point.
 
+The gait atlas's worker module for the atlas engine (engine.py documents the
+protocol: LABEL, warm, run_chunk, sizes_of, template, attributes).
+
 Seeding: along the fastest axis, each point starts Newton from the gait of
 the previous point when that one converged (natural-parameter continuation,
 so a family is followed through its unstable stretches), and falls back to
@@ -16,8 +19,12 @@ import numpy as np
 
 from semifoot_gen import ParameterError, find_gait
 
+import semifoot_gen.atlases.meta as meta
+import semifoot_gen.atlases.store as store
 from semifoot_gen.atlases.spec import AtlasSpec
 from semifoot_gen.atlases.store import FLOATS, STATUS_WIDTH
+
+LABEL = "atlas"
 
 
 def _one_line(exc: BaseException) -> str:
@@ -96,3 +103,18 @@ def warm(spec: AtlasSpec) -> dict:
     g = find_gait(p, c, **spec.find_kw)
     return {"state": int(np.asarray(g.state).size), "multiplier": int(np.asarray(g.multipliers).size),
             "seconds": time.perf_counter() - t0}
+
+
+def sizes_of(group) -> dict:
+    """The model's array sizes (state and multiplier counts) read from an existing store's arrays."""
+    return store.sizes_of(group)
+
+
+def template(spec: AtlasSpec, sizes: dict, attrs: dict):
+    """(Dataset, encoding) of the empty gait-atlas store (store.create writes it)."""
+    return store._template(spec, sizes, attrs)
+
+
+def attributes(spec: AtlasSpec) -> dict:
+    """The gait atlas's Dataset attrs (units, parameters, model, controller, options, versions)."""
+    return meta.attributes(spec)
