@@ -52,6 +52,31 @@ def _terrain(args):
         raise CLIError(str(exc)) from None
 
 
+def _engine(p, what: str) -> None:
+    p.add_argument("--store", type=Path, default=None,
+                   help=f"compute the {what} on the atlas engine into this Zarr directory (Dask; chunked; rerun to "
+                   "resume; a store of another problem is refused); default: in this process")
+    p.add_argument("--chunk", type=int, default=None, help=f"{what} per chunk")
+    p.add_argument("--workers", type=int, default=None,
+                   help="with --store: worker processes of the embedded cluster (default one per core); "
+                   "without: threads in this process (default 1)")
+    p.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="with --store: use the running Dask cluster at ADDR (tcp://host:8786)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or cluster line on stderr")
+
+
+def _how(args) -> dict:
+    """The engine options of the command line (mfpt / basin keyword arguments)."""
+    if args.scheduler is not None and args.store is None:
+        raise CLIError("--scheduler runs on the atlas engine: give --store as well")
+    if args.scheduler is not None and args.workers is not None:
+        raise CLIError("--workers sizes the embedded cluster; with --scheduler the cluster has its own workers")
+    if args.store is not None and args.store.suffix.lower() == ".json":
+        raise CLIError(f"--store {args.store}: a Zarr directory (e.g. rows.zarr), not a .json file (that is -o)")
+    return {"store": args.store, "chunk": args.chunk, "workers": args.workers, "scheduler": args.scheduler,
+            "progress": args.store is not None and not args.quiet}
+
+
 def _write(args, params, ctrl, kind, data) -> str:
     if args.out is None:
         return ""
@@ -71,8 +96,9 @@ def cmd_mfpt(args) -> int:
 
     params, ctrl = _inputs(args)
     terrain = _terrain(args)
+    how = _how(args)
     try:
-        r = mfpt(params, ctrl, terrain, args.mesh, nodes=args.nodes)
+        r = mfpt(params, ctrl, terrain, args.mesh, nodes=args.nodes, **how)
         data = r.as_dict()
         mc_text = ""
         if args.monte_carlo:
@@ -87,7 +113,8 @@ def cmd_mfpt(args) -> int:
         return A.EXIT_FAILED
     print(f"mfpt ({terrain.describe()}, {r.method}): {r.mfpt:.6g} steps from the fixed point, "
           f"{r.mfpt_metastable:.6g} from the quasi-stationary distribution (lambda2={r.lambda2:.8g}), "
-          f"converged={r.converged}{mc_text}" + _write(args, params, ctrl, "mfpt", data))
+          f"converged={r.converged}{mc_text}" + _failed(r.failed, "mesh states", "the MFPT is a lower bound")
+          + (f"; rows in {r.store}" if r.store else "") + _write(args, params, ctrl, "mfpt", data))
     return A.EXIT_OK
 
 
@@ -120,24 +147,30 @@ def cmd_basin(args) -> int:
     from semifoot_gen.errors import InputError
 
     params, ctrl = _inputs(args)
+    how = _how(args)
     gait = find_gait(params, ctrl)
     if not gait.converged:
         print(f"basin: no gait ({gait.reason or gait.status})")
         return A.EXIT_FAILED
+    plane = tuple(int(v) if v.strip().isdigit() else v.strip() for v in args.plane.split(","))
     try:
-        b = basin(params, ctrl, gait, plane=tuple(int(v) if v.strip().isdigit() else v.strip() for v in args.plane.split(",")), grid=(args.grid, args.grid),
-                  max_steps=args.max_steps)
+        b = basin(params, ctrl, gait, plane=plane, grid=(args.grid, args.grid), max_steps=args.max_steps, **how)
     except InputError as exc:
         raise CLIError(str(exc)) from None
     data = {"plane": list(b.plane), "axes": [a.tolist() for a in b.axes], "outcome": b.outcome.tolist(),
             "steps": b.steps.tolist(), "area": b.area, "disc_radius": b.disc_radius,
-            "fixed_point": b.fixed_point.tolist()}
+            "fixed_point": b.fixed_point.tolist(), "status": b.status.tolist(), "failed": b.failed, "store": b.store}
     fig = ""
     if args.out is not None:
         fig = f"; figure {b.plot(args.out.with_suffix('.png'))}"
     print(f"basin ({', '.join(b.plane)}): area {b.area:.6g}, inscribed disc {b.disc_radius:.4g} (scaled)"
+          + _failed(b.failed, "cells", "counted outside the basin") + (f"; cells in {b.store}" if b.store else "")
           + _write(args, params, ctrl, "basin", data) + fig)
     return A.EXIT_OK
+
+
+def _failed(n: int, what: str, consequence: str) -> str:
+    return f"; {n} {what} failed ({consequence}; their status says why)" if n else ""
 
 
 def register(sub) -> None:
@@ -155,6 +188,7 @@ def register(sub) -> None:
     p.add_argument("--nodes", type=int, default=None, help="quadrature nodes of the disturbance")
     p.add_argument("--monte-carlo", type=int, default=0, metavar="RUNS", help="also a Monte Carlo of RUNS walks")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed; default 0")
+    _engine(p, "transition rows (mesh states)")
     p.set_defaults(func=cmd_mfpt)
     p = sub.add_parser("gsn", help="gait sensitivity norm (Hobbelen and Wisse 2007) of the period-1 gait",
                        description="H2 norm of the gait indicators' response to one unit ground disturbance, from the "
@@ -171,4 +205,5 @@ def register(sub) -> None:
     p.add_argument("--plane", default="0,1", help="two section coordinates (names or indices), default 0,1")
     p.add_argument("--grid", type=int, default=41, help="cells per axis; default 41")
     p.add_argument("--max-steps", type=int, default=200, help="steps per cell; default 200")
+    _engine(p, "cells")
     p.set_defaults(func=cmd_basin)
