@@ -43,7 +43,8 @@ _PROBLEMS: dict = {}  # this process's chain problems, by their settings
 def problem_of(spec: R.RowSpec):
     """The chain problem of the spec (built once per process)."""
     fp = spec.fingerprint()
-    key = canonical({"params": fp["params"], "controller": fp["controller"], "problem": spec.problem})
+    built = {k: v for k, v in spec.problem.items() if k != "mesh"}  # the mesh sizes do not change the problem
+    key = canonical({"params": fp["params"], "controller": fp["controller"], "problem": built})
     if key not in _PROBLEMS:
         opts = {**spec.problem["options"], **spec.objects}
         _PROBLEMS.clear()  # one problem at a time: a worker serves one run
