@@ -137,6 +137,10 @@ def test_cli_store_for_basin_and_mfpt(client, tmp_path):
     ref = basin(p, Passive(), find_gait(p, Passive()), plane=(0, 1), grid=(5, 5), max_steps=40)
     assert rec["store"] == str(store) and rec["outcome"] == ref.outcome.tolist() and rec["failed"] == 0
     assert list(_marker(store)) == [1]
+    assert cli(["basin", "--model", "compass", "--controller", "passive", "-p", "gamma=0.05", "--grid", "6",
+                "--max-steps", "40", "--store", str(store), "--scheduler", addr, "-q"]) == 2  # another slice: refused
+    with pytest.raises(InputError, match=r"problem\.grid: \[5, 5\] in the store, \[6, 6\] now"):
+        basin(p, Passive(), find_gait(p, Passive()), plane=(0, 1), grid=(6, 6), max_steps=40, store=store)
     out, store = tmp_path / "m.json", tmp_path / "m.zarr"
     assert cli(["mfpt", "--model", "rimless", "-p", "gamma=0.12", "--sigma", "0.05", "--mesh", "40", "--chunk", "16",
                 "--store", str(store), "--scheduler", addr, "-q", "-o", str(out)]) == 0

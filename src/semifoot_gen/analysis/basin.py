@@ -114,7 +114,8 @@ def basin(params, controller, gait, plane=(0, 1), grid=(41, 41), *, half_widths=
     for k, i in enumerate(idx):
         X[:, i] = mesh[k].ravel()
     scale = np.maximum(np.abs(xs), 1e-3)
-    walk = (targets, scale, float(tol), int(max_steps), dict(rtol=rtol, atol=atol, min_alpha=min_alpha))
+    walk = (targets, scale, float(tol), int(max_steps), dict(rtol=rtol, atol=atol, min_alpha=min_alpha),
+            {"plane": [names[i] for i in idx], "grid": list(grid), "half_widths": [float(h) for h in hw]})
     how = dict(store=store, chunk=chunk, client=client, scheduler=scheduler, workers=workers, progress=progress)
     cells = _cells(eng, params, controller, X, walk, **how)
     outcome, steps = cells["outcome"].reshape(grid), cells["steps"].reshape(grid)
@@ -132,7 +133,7 @@ def _cells(eng, params, controller, X, walk, *, store, chunk, client, scheduler,
     from semifoot_gen.analysis.chunked import in_process
     import semifoot_gen.atlases.basin_points as worker
 
-    targets, scale, tol, max_steps, engine_kw = walk
+    targets, scale, tol, max_steps, engine_kw, slice_ = walk
     if store is None:
         if client is not None or scheduler is not None:
             raise InputError("client= / scheduler= run on the atlas engine: give store= (a directory) as well")
@@ -142,7 +143,7 @@ def _cells(eng, params, controller, X, walk, *, store, chunk, client, scheduler,
     from semifoot_gen.atlases.rows import make_row_spec, read_rows
     from semifoot_gen.atlases.store import store_path
 
-    problem = {"targets": targets.tolist(), "scale": scale.tolist(), "tol": tol, "max_steps": max_steps,
+    problem = {**slice_, "targets": targets.tolist(), "scale": scale.tolist(), "tol": tol, "max_steps": max_steps,
                "engine": {k: float(v) for k, v in engine_kw.items()}}
     spec = make_row_spec(params, controller, "basin_cells", problem, {"cells": X}, chunk, worker.DEFAULT_CHUNK)
     path = store_path(store)

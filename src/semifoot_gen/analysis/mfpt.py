@@ -109,14 +109,18 @@ def mfpt(params, controller, terrain: Terrain, mesh=None, *, nodes=None, tol: fl
     sizes); ``nodes``: quadrature nodes of the disturbance.  Options of the generic chain
     (analysis/terrain_chain.py) pass through ``options``.  See the module docstring for the convention.
 
-    The transition rows (every mesh state of every mesh of the study, on every node: the step-map
-    evaluations) are computed
-    ``store=None``  in this process, on ``workers`` threads (default 1), chunks of ``chunk`` states;
-    ``store=PATH``  on the atlas engine (a Zarr directory: chunked, resumable; a store of another problem
-                    or mesh is refused with the differences), on ``client`` / ``scheduler`` / an embedded
-                    LocalCluster of ``workers`` processes (default one per core); ``progress`` a bar on stderr.
-    Both give the same numbers.  A state whose transitions fail is recorded (the store's ``status``) and
-    counted as a fall at once (``failed`` in the result: the MFPT is then a lower bound).
+    Where the transition rows (every mesh state of every mesh of the study on every node: the step-map
+    evaluations) are computed:
+
+    store=None
+        in this process, on ``workers`` threads (default 1), in chunks of ``chunk`` mesh states;
+    store=PATH
+        on the atlas engine: a Zarr directory, chunked and resumable (a store of another problem or mesh
+        is refused with the differences), on ``client`` / ``scheduler`` / an embedded LocalCluster of
+        ``workers`` processes (default one per core); ``progress`` a bar on stderr.
+
+    Both give the same numbers.  A mesh state whose transitions fail is recorded (the store's ``status``)
+    and counted as a fall at once (``failed`` in the result: the MFPT is then a lower bound).
     """
     check_terrain(terrain)
     t0 = time.perf_counter()
