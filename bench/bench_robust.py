@@ -15,7 +15,8 @@
       warmed, i.e. compiled and with the chain problem built, before the clock), the same numbers.
   Rate = the transition matrix's nominal evaluations (states x nodes) per second of the whole call;
   target: the engine's rate >= 90 % of the in-process rate.  Interleaved, best of REPEAT.
-  CELLS defaults to 10^4 (``--cells N`` or SEMIFOOT_BENCH_CELLS to change it).
+  CELLS defaults to 10^4 (``--cells N`` or SEMIFOOT_BENCH_CELLS to change it); it asks mesh=(CELLS // 20,),
+  and images that fall leave fewer states (10^4 asks 500 per layer and gives ~7700; --cells 13000 gives ~10^4).
 
     python bench/bench_robust.py [--cells 10000] [--repeat 1] [--skip-rimless] [--no-single]
 """
