@@ -235,13 +235,12 @@ def locate_event(rhs, fjac, event, mode, t, y, h, p, c, K, Ktry, ytmp, ytry, g_o
 def integrate_event(rhs, fjac, event, check, mode, t0, y0, p, c, t_max, rtol, atol, h_max, max_steps, record, nv, d):
     """Integrate y' = rhs(mode, ...) until the armed guard crosses zero downwards.
 
-    y0 is the state (length nv), or the state augmented with W (module doc;
-    d the number of W's columns without parameter terms).
-    Returns (outcome, code, t_end, y_end, ts, ys, n_rec, n_steps):
-    outcome one of EVENT, T_MAX, UNDERFLOW, ABORT, CHECK, LIMIT; code the rhs or
-    check code for ABORT and CHECK; (t_end, y_end) the event state (or the
-    last state reached); ts[:n_rec], ys[:n_rec] the accepted steps including
-    both ends when ``record`` (else only the end); n_steps the accepted steps.
+    y0 is the state (length nv), or the state augmented with W (module doc; d the number of W's columns
+    without parameter terms); a non-finite y0 returns UNDERFLOW at once.
+    Returns (outcome, code, t_end, y_end, ts, ys, n_rec, n_steps): outcome one of EVENT, T_MAX, UNDERFLOW,
+    ABORT, CHECK, LIMIT; code the rhs or check code for ABORT and CHECK; (t_end, y_end) the event state (or
+    the last state reached); ts[:n_rec], ys[:n_rec] the accepted steps including both ends when ``record``
+    (else only the end); n_steps the accepted steps.
     """
     n = y0.shape[0]
     K = np.empty((_NS + 1, n))
