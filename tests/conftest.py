@@ -10,7 +10,17 @@ settings.register_profile(
 )
 settings.load_profile("semifoot")
 
-from semifoot_gen import CompassParams  # noqa: E402  # noqa: E402
+from semifoot_gen import CompassParams  # noqa: E402
+
+# `make test` hands whole files to its workers (pytest-xdist --dist loadfile) in collection order: the longest
+# files (measured) go first, so that none of them starts last and keeps one core busy alone at the end.
+LONGEST_FIRST = ("test_generated.py", "test_faults.py", "test_readme.py", "test_warm.py", "test_convex_derivation.py",
+                 "test_notebooks.py", "test_docs.py", "test_atlas.py", "test_cli.py", "test_robust_engine.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: each file keeps its own order
 
 
 @pytest.fixture
