@@ -30,7 +30,7 @@ def client():
     import dask
 
     with dask.config.set({"distributed.worker.profile.enabled": False}):
-        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0")
     c = Client(cluster)
     yield c
     c.close()
@@ -92,7 +92,7 @@ def test_a_failing_cell_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch)
 
     monkeypatch.setattr(BW, "_walk", faulty)
     # threads in this process: the workers see the injected fault
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster, \
             Client(cluster) as c:
         got = basin(P, Passive(), gait, **BASIN, store=tmp_path / "b.zarr", client=c, chunk=4)
     assert got.status[0, 3] == "error: FloatingPointError: injected fault" and got.outcome[0, 3] == FAILED
