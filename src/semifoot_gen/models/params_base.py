@@ -24,6 +24,7 @@ float vector).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import ClassVar
 
@@ -39,7 +40,7 @@ def checked_new(cls, *args, **kwargs):
     and names the unknown fields and the known ones.  Works for
     ``dataclasses.replace`` and pickling (which call ``cls(**kw)`` / ``cls.__new__(cls)``).
     """
-    known = [f.name for f in dataclasses.fields(cls) if f.init]
+    known = _init_names(cls)
     problems = []
     if len(args) > len(known):
         problems.append(f"{len(args)} positional values given, at most {len(known)} ({', '.join(known)})")
@@ -52,6 +53,11 @@ def checked_new(cls, *args, **kwargs):
     if problems:
         raise ParameterError(f"invalid {cls.__name__}: " + "; ".join(problems), problems)
     return object.__new__(cls)
+
+
+@functools.cache
+def _init_names(cls) -> tuple:
+    return tuple(f.name for f in dataclasses.fields(cls) if f.init)
 
 
 def validate(params, physical_problems, integer_fields=()) -> None:
@@ -86,6 +92,8 @@ def validate(params, physical_problems, integer_fields=()) -> None:
 
 def _as_float(v):
     """``float(v)`` for a real number (int, float, numpy real scalar); None otherwise."""
+    if type(v) is float:  # the common case, first: sweeps rebuild parameter sets at every point
+        return v
     if isinstance(v, (bool, np.bool_, str, bytes)) or np.ndim(v) != 0:
         return None
     try:
@@ -96,8 +104,11 @@ def _as_float(v):
 
 def rule_problems(params, rules, bad=frozenset()) -> list[str]:
     """Messages of the rules whose fields are all valid and whose check fails."""
+    failed = [msg for fields, ok, msg in rules if bad.isdisjoint(fields) and not ok(params)]
+    if not failed:
+        return []
     values = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
-    return [msg.format(**values) for fields, ok, msg in rules if bad.isdisjoint(fields) and not ok(params)]
+    return [msg.format(**values) for msg in failed]
 
 
 class Params:
