@@ -5,7 +5,10 @@ then ``keep`` steps, whose post-impact states, step periods and exact step
 Jacobians DP(x_k) (hybrid/variational.py; finite differences for a model
 without exact derivatives) are kept.  Where it starts (:func:`walk_line`):
 
-* the first value: ``start`` if given, else the period-1 gait there;
+* the first value: ``start`` if given, else the chunk start of
+  analysis/orbit_start.py (the period-1 gait there when it is stable, else
+  the end of a ramp in from the nearest preceding value of the axis where
+  it is, else the period-1 gait kicked as below);
 * every later value: the last section point of the previous value
   (continuation of the attractor) -- or, when the previous value failed,
   of the last value that walked;
@@ -28,15 +31,13 @@ import dataclasses
 
 import numpy as np
 
-from semifoot_gen.analysis.gait import check_find_options, find_gait, section_point
+from semifoot_gen.analysis.gait import section_point
 from semifoot_gen.analysis.lyapunov import distinct_points, lyapunov_spectrum
+from semifoot_gen.analysis.orbit_start import chunk_start, fresh_start, walk_solver
 from semifoot_gen.errors import ParameterError
 from semifoot_gen.hybrid import layout as L
 from semifoot_gen.hybrid import newton as NW
 from semifoot_gen.hybrid.orbit_walk import walk_kept
-
-WALK_ONLY = ("point_timeout", "search", "prefer", "settle_steps")  # find_gait options the walking solver does not take
-
 
 @dataclasses.dataclass
 class ValueOrbit:
@@ -74,11 +75,6 @@ class ValueOrbit:
         if not self.ok:
             return 0
         return distinct_points([section_of(y) for y in self.states], tol)
-
-
-def walk_solver(params, controller, find_kw: dict):
-    """The solver that walks: find_gait's integration options of ``find_kw``, no search or time limit."""
-    return check_find_options(params, controller, **{k: v for k, v in find_kw.items() if k not in WALK_ONLY})
 
 
 def _failed(model, status, start, steps, keep, x0=None, slv=None) -> ValueOrbit:
@@ -129,29 +125,13 @@ def _walk_kept_fd(slv, x, keep: int):
     return L.WALKED, keep, states, periods, jacs, x
 
 
-def fresh_start(params, controller, find_kw: dict, slv, near, kick: float):
-    """(section point, label) of the period-1 gait (kicked when unstable), or (None, why there is none)."""
-    g = None
-    if near is not None:
-        g = find_gait(params, controller, guess=slv.full(near), **{k: v for k, v in find_kw.items() if k != "search"})
-    if g is None or not g.converged:
-        g = find_gait(params, controller, **find_kw)
-    if not g.converged:
-        return None, f"no start: no period-1 gait ({g.status})"
-    x = slv.section(g.state)
-    if g.max_multiplier <= 1.0 or kick == 0.0:
-        return x, "gait"
-    w, V = np.linalg.eig(g.jacobian)
-    v = V[:, int(np.argmax(np.abs(w)))]
-    v = v.real if np.max(np.abs(v.real)) > 1e-3 * np.max(np.abs(v)) else v.imag
-    return x + kick * v / np.max(np.abs(v)), "gait, kicked"
-
-
-def walk_line(model, point, values, transient: int, keep: int, find_kw: dict, start=None, kick: float = 1e-4):
+def walk_line(model, point, values, transient: int, keep: int, find_kw: dict, start=None, kick: float = 1e-4,
+              before=()):
     """[ValueOrbit per value] along ``values`` in order; ``point(v)`` -> (params, controller) at value v.
 
-    ``start``: a section point for the first value (None: the period-1 gait there).  The start rule of
-    the module docstring; no exception for a value's failure.
+    ``start``: a section point for the first value (None: analysis/orbit_start.py's chunk start, with
+    ``before`` the axis values that precede values[0] in the walk order).  The start rule of the module
+    docstring; no exception for a value's failure.
     """
     out, prev, good = [], None, None
     for i, v in enumerate(values):
@@ -163,7 +143,8 @@ def walk_line(model, point, values, transient: int, keep: int, find_kw: dict, st
             prev = None
             continue
         try:
-            res = _walk_one(slv, p, c, find_kw, i, start, prev, good, transient, keep, kick)
+            first = (point, before, v) if i == 0 else None
+            res = _walk_one(slv, p, c, find_kw, first, start, prev, good, transient, keep, kick)
         except Exception as exc:  # noqa: BLE001  (a value's failure is data)
             res = _failed(model, f"error: {type(exc).__name__}: {' '.join(str(exc).split())}", "", 0, keep)
         out.append(res)
@@ -172,9 +153,13 @@ def walk_line(model, point, values, transient: int, keep: int, find_kw: dict, st
     return out
 
 
-def _walk_one(slv, p, c, find_kw, i, start, prev, good, transient, keep, kick) -> ValueOrbit:
-    if i == 0 and start is not None:
+def _walk_one(slv, p, c, find_kw, first, start, prev, good, transient, keep, kick) -> ValueOrbit:
+    if first is not None and start is not None:
         x0, label = section_point(slv, start, "start"), "given"
+    elif first is not None:
+        x0, label = chunk_start(*first, p, c, slv, find_kw, transient, kick)
+        if x0 is None:
+            return _failed(slv.model, label, "", 0, keep)
     elif prev is not None:
         x0, label = prev, "previous"
     elif good is not None:

@@ -18,7 +18,7 @@ from semifoot_gen.atlases.store import MARKER, STATUS_WIDTH, SUMS
 from semifoot_gen.models.registry import model_of
 
 LABEL = "orbit"
-START_WIDTH = 16
+START_WIDTH = 32
 DESCRIPTIONS = {
     "state": "post-impact state at the start of each kept step (model's state order)",
     "period": "duration of each kept step",
@@ -28,7 +28,8 @@ DESCRIPTIONS = {
     "steps": "steps walked at this value (transient + keep when it walked)",
     "start_state": "state the recorded walk at this value started from",
     "status": "'walked' or why not (fell, no_heel_strike, ...; '' = chunk not computed yet)",
-    "start": "where the recorded walk started: given, gait, gait kicked, previous, last walked",
+    "start": "where the recorded walk started: given, gait, gait kicked, ramp from VALUE, gait kicked ramp fell, "
+             "previous, last walked",
     SUMS: "SHA-256 of the chunk's files in every variable ('' = not done), checked on open and resume",
     MARKER: "completed writes of each chunk (0 = not done; 1 after any interruptions and resumes)",
 }
@@ -63,10 +64,12 @@ def empty(nv: int, spec: OrbitSpec, sizes: dict) -> dict:
 def run_chunk(spec: OrbitSpec, index: tuple, sizes: dict) -> dict:
     """The arrays of chunk ``index`` (a contiguous run of values, walked in order), its index and compute time."""
     t0 = time.perf_counter()
-    vals = spec.values[0][spec.slices(index)[0]]
+    region = spec.slices(index)[0]
+    vals = spec.values[0][region]
     p, c = spec.value_point(vals[0])
     model = model_of(p)
-    rows = walk_line(model, spec.value_point, vals, spec.transient, spec.keep, spec.find_kw, spec.start, spec.kick)
+    rows = walk_line(model, spec.value_point, vals, spec.transient, spec.keep, spec.find_kw, spec.start, spec.kick,
+                     before=spec.values[0][: region.start])
     out = empty(vals.size, spec, sizes)
     sect = None
     for j, r in enumerate(rows):
@@ -109,8 +112,11 @@ def attributes(spec: OrbitSpec) -> dict:
         "orbit_format": fp["format"], "versions": json.dumps(versions(), sort_keys=True),
         "provenance": json.dumps(prov, sort_keys=True, default=str),
         "seeding": "inside a chunk each value starts from the previous value's last state (the last value that "
-                   "walked after a failure; the period-1 gait if that walk fails); each chunk starts from start= or "
-                   "the period-1 gait at its first value, kicked along its leading eigenvector when unstable",
+                   "walked after a failure; the period-1 gait if that walk fails); each chunk's first value starts "
+                   "from start= or its period-1 gait when stable, else at the end of a ramp from the nearest "
+                   "preceding axis value with a stable period-1 gait (at most 20 intermediate values, transient "
+                   "steps each), else (the axis's first value, or the ramp fell) from its period-1 gait kicked "
+                   "along its leading eigenvector",
         "axis_units": {spec.name: units.get(spec.name, "")},
     }
 

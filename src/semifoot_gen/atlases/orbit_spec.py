@@ -2,9 +2,11 @@
 
 A chunk is a contiguous run of the axis values: the warm start (the previous
 value's last state) runs inside a chunk, and each chunk starts afresh
-(``start`` if given, else the period-1 gait at its first value, kicked off
-when unstable; analysis/orbit.py).  The numbers therefore depend on the
-chunk size, which is part of the fingerprint.
+(``start`` if given, else the period-1 gait at its first value when stable,
+else ramped in from the nearest preceding value where it is;
+analysis/orbit_start.py).  The attractor found does not depend on the chunk
+size, the numbers do (the transients differ), so the chunk size is part of
+the fingerprint.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 from semifoot_gen.atlases.spec import FIND_DEFAULTS, AtlasSpec, _find_options, _owner, _probe, axis_values
 from semifoot_gen.errors import InputError
 
-ORBIT_FORMAT = 1
+ORBIT_FORMAT = 2  # 2: chunks ramp in (analysis/orbit_start.py); a store of format 1 is not resumed
 DEFAULT_CHUNK = 50  # values per chunk: one fresh start per 50 values, and enough chunks to keep the workers busy
 MAX_KEEP = 100_000
 MAX_TRANSIENT = 1_000_000
