@@ -206,3 +206,37 @@ def test_cli_writes_store_and_figure_and_refuses_bad_input(tmp_path, capsys, sch
         assert cli(base + ["--out", str(tmp_path / "b.zarr"), "-q"] + bad) == 2, bad
         assert words in capsys.readouterr().err
     assert not (tmp_path / "b.zarr").exists()
+
+
+FOUR_CYCLE = [0.01780, 0.01785, 0.01790, 0.01795, 0.01800]  # between the flips 0.0176694 and 0.0181601 (cascade)
+
+
+@pytest.fixture(scope="module")
+def four_cycle_sweeps():
+    """The 4-cycle range after a stable period-1 value, as one sequential chunk and in chunks of 2."""
+    values = [0.0150] + FOUR_CYCLE
+    kw = dict(transient=100, keep=24, progress=False)
+    one = orbit_diagram(SimplestParams(), Passive(), "gamma", values, chunk=len(values), **kw)
+    two = orbit_diagram(SimplestParams(), Passive(), "gamma", values, chunk=2, **kw)
+    return one, two
+
+
+def test_small_chunks_show_the_sweeps_attractor(four_cycle_sweeps):
+    """Garcia et al. (1998): 2-cycles become 4-cycles between gamma = 0.017 and 0.019; here inside the 4-cycle
+    range of this model's cascade.  A chunk that starts there (its period-1 gait unstable) must find what the
+    single sweep (no chunk starts but the first) finds: every value walks, 4 distinct points, the same ones."""
+    one, two = four_cycle_sweeps
+    assert list(one.status.values) == ["walked"] * 6 and list(two.status.values) == ["walked"] * 6
+    assert list(one.distinct.values[1:]) == [4] * 5
+    assert list(two.distinct.values[1:]) == [4] * 5
+    assert [two.start.values[i] for i in (2, 4)] == ["ramp from 0.015"] * 2
+    for i in range(1, 6):
+        a, b = (np.unique(_section(ds.state.values[i, -4:]).round(6), axis=0) for ds in (one, two))
+        np.testing.assert_allclose(a, b, rtol=0, atol=2e-6, err_msg=str(one.gamma.values[i]))
+
+
+def test_a_ramp_that_falls_falls_back_to_the_kicked_gait_and_says_so():
+    """Past the fall (gamma ~ 0.019, Garcia et al.) the ramp through 0.0196 falls: the start says so."""
+    ds = orbit_diagram(SimplestParams(), Passive(), "gamma", [0.0150, 0.0196, 0.0197], transient=50, keep=4,
+                       chunk=2, progress=False)
+    assert ds.start.values[2] == "gait, kicked, ramp fell" and ds.status.values[2] != "walked"
