@@ -28,10 +28,13 @@ def orbit_diagram(params, controller, name, values, *, transient: int = 200, kee
     transient   steps discarded at each value before the kept ones (>= 0)
     keep        kept steps per value (>= 1): post-impact states, step periods, exact step Jacobians
     start       a state, section point or Gait to start each chunk's first value from (default: the
-                period-1 gait there, displaced by ``kick`` [rad, rad/s] along its leading eigenvector when
-                it is unstable).  Inside a chunk each value starts where the previous one ended
-                (analysis/orbit.py: the rule after a failure)
-    chunk       values per chunk (default 50): contiguous runs of the axis, each started afresh
+                period-1 gait there when stable, else the end of a ramp in from the nearest preceding
+                value with a stable one, at most 20 intermediate values of ``transient`` steps each; the
+                axis's first value, or a ramp that fell, from the gait displaced by ``kick`` [rad, rad/s]
+                along its leading eigenvector; analysis/orbit_start.py).  Inside a chunk each value starts
+                where the previous one ended (analysis/orbit.py: the rule after a failure)
+    chunk       values per chunk (default 50): contiguous runs of the axis, each started afresh; a chunk's
+                start does not depend on it, the numbers do (the transients; docs/guide/orbit-diagram.md)
     store       None: computed in this process, ``workers`` threads (default 1), returned in memory;
                 a directory path: the atlas engine (created, or resumed: only the chunks not yet complete
                 are computed; a store of other settings is refused), on ``client`` / ``scheduler`` / an
