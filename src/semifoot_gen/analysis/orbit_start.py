@@ -14,7 +14,7 @@ attractor a slow sweep from the axis's first value would be on:
   first stable one (Newton from the stable gait; the nearest when the
   stability changes once in between); without a stable one, the axis's
   first value (from its period-1 gait, kicked).  From the origin's gait the walker
-  takes ``transient`` steps at each of the values between u and v0 -- the
+  takes ``transient`` steps (at least one) at each of the values between u and v0 -- the
   axis values themselves when there are at most :data:`RAMP_VALUES` of
   them, else :data:`RAMP_VALUES` evenly spaced ones -- and v0 starts
   where the ramp ends ("ramp from u");
@@ -108,7 +108,7 @@ def _origin(point, before, find_kw: dict):
     b, off = before.size, 1
     while True:
         i = max(b - off, 0)
-        g = period1_gait(*point(before[i]), find_kw)
+        g = _gait_at(point, before[i], find_kw, None)
         if g.converged and g.stable:
             lo, g_lo, hi = i, g, min(b - off // 2, b)
             break
@@ -117,7 +117,7 @@ def _origin(point, before, find_kw: dict):
         off *= 2
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        g = period1_gait(*point(before[mid]), find_kw, g_lo.state)
+        g = _gait_at(point, before[mid], find_kw, g_lo.state)
         if g.converged and g.stable:
             lo, g_lo = mid, g
         else:
@@ -125,8 +125,23 @@ def _origin(point, before, find_kw: dict):
     return lo, g_lo
 
 
+def _gait_at(point, v, find_kw: dict, near):
+    """period1_gait at value v; an unconverged stand-in where v is not a valid parameter set."""
+    try:
+        return period1_gait(*point(v), find_kw, near)
+    except ParameterError:
+        return _NoGait()
+
+
+class _NoGait:
+    converged = stable = False
+
+
 def _ramp(point, before, v0: float, j: int, gj, find_kw: dict, transient: int, kick: float):
-    """The section point after ``transient`` steps at each ramp value from before[j]'s gait gj; None if it fell."""
+    """The section point after ``transient`` steps (>= 1) at each ramp value from gj (the gait at before[j]).
+
+    None if the ramp fell (or a ramp value is not a valid parameter set).
+    """
     grid = before[j + 1:]
     values = grid if grid.size <= RAMP_VALUES else np.linspace(before[j], v0, RAMP_VALUES + 2)[1:-1]
     try:
@@ -134,7 +149,7 @@ def _ramp(point, before, v0: float, j: int, gj, find_kw: dict, transient: int, k
         x, _ = kicked(slv, gj, kick)
         for v in values:
             slv = walk_solver(*point(v), find_kw)
-            x, st, _ = slv.walk_from(x, transient)
+            x, st, _ = slv.walk_from(x, max(transient, 1))
             if st != L.WALKED:
                 return None
     except ParameterError:
