@@ -44,7 +44,8 @@ class ValueOrbit:
     """What the walker did at one parameter value.
 
     status      "walked" or why not (the model's status: "fell", "no_heel_strike", ...; "no start: ...")
-    start       where the walk that is recorded started: "given", "gait", "gait, kicked", "previous", "last walked"
+    start       where the walk that is recorded started: "given", "gait", "gait, kicked", "ramp from VALUE",
+                "gait, kicked, ramp fell", "previous", "last walked"
     steps       steps walked at this value (transient + keep when it walked)
     start_state full state the recorded walk started from (NaN if none)
     states      (keep, n_state) post-impact full state at the start of each kept step

@@ -28,8 +28,8 @@ DESCRIPTIONS = {
     "steps": "steps walked at this value (transient + keep when it walked)",
     "start_state": "state the recorded walk at this value started from",
     "status": "'walked' or why not (fell, no_heel_strike, ...; '' = chunk not computed yet)",
-    "start": "where the recorded walk started: given, gait, gait kicked, ramp from VALUE, gait kicked ramp fell, "
-             "previous, last walked",
+    "start": "where the recorded walk started: 'given', 'gait', 'gait, kicked', 'ramp from VALUE', "
+             "'gait, kicked, ramp fell', 'previous', 'last walked'",
     SUMS: "SHA-256 of the chunk's files in every variable ('' = not done), checked on open and resume",
     MARKER: "completed writes of each chunk (0 = not done; 1 after any interruptions and resumes)",
 }

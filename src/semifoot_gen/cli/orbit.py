@@ -26,7 +26,8 @@ The axis is one field of the model's parameters (gamma, R, m_H, ...) or of the c
 NAME=START:STOP:NUM (inclusive) or NAME=V1,V2,..., walked in the order given.  At each value the walker
 takes --transient steps (discarded) and --keep steps (kept: post-impact states, step periods, Lyapunov
 exponents from the exact step Jacobians), starting where the previous value ended; each chunk starts
-from the period-1 gait at its first value (kicked off it when unstable).
+from the period-1 gait at its first value when it is stable, else ramps in from the nearest preceding
+value where it is (the axis's first value, or a ramp that falls: the gait, kicked off it).
 units: angles rad, rates rad/s, periods s, Lyapunov exponents 1/step.
 The store is a Zarr directory (xarray.open_zarr reads it); interrupt at any time and rerun to resume.
 """
