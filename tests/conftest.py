@@ -49,3 +49,18 @@ def compass_params(draw, R=None, I=None, gamma=None):
 def rng_state(seed, n=2, scale_th=0.6, scale_dth=2.0):
     r = np.random.default_rng(seed)
     return r.uniform(-scale_th, scale_th, n), r.uniform(-scale_dth, scale_dth, n)
+
+
+def step_time_gsn_by_differences(params, controller, state, steps, eps=1e-5):
+    """The step-time gait sensitivity norm to a slope step of +-eps at the first foothold, by central differences of
+    whole terrain simulations (an independent route to the linearised step map's GSN): sqrt(sum_k (dT_k/d eps)^2)."""
+    from semifoot_gen import simulate, slope_terrain
+
+    T = []
+    for s in (1, -1):
+        d = np.zeros(steps)
+        d[0] = s * eps
+        tr = simulate(params, controller, state, steps=steps, terrain=slope_terrain(0.0), disturbances=d, rtol=1e-13,
+                      atol=1e-14, record=False)
+        T.append(np.diff(np.concatenate([[0.0], tr.impacts.t])))
+    return float(np.sqrt(np.sum(((T[0] - T[1]) / (2 * eps)) ** 2)))

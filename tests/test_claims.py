@@ -253,9 +253,8 @@ def test_robust_vs_R_claim_on_one_radius_and_its_figure(tmp_path):
     """The claim on a one-point grid (quick inputs): its table's GSN (UVPDW, slope step, R = 0.3 m) against central
     differences of terrain simulations (an independent route: no variational equations), and the figure drawn from
     the evidence."""
-    import math
-
-    from semifoot_gen import UVPDW, find_gait, simulate, slope_terrain
+    from conftest import step_time_gsn_by_differences
+    from semifoot_gen import UVPDW, find_gait
     from semifoot_gen.reporting.figures.robust import robust_vs_R_figure
 
     c = claims.run_one("beyond_robust_vs_R_uvpdw", quick=True)
@@ -263,14 +262,7 @@ def test_robust_vs_R_claim_on_one_radius_and_its_figure(tmp_path):
     assert c["inputs"]["R"] == [0.3] and np.all(np.isfinite(c["evidence"]["table"]["gsn_slope"]))
     p, ctrl = CompassParams(R=0.3), UVPDW(phi=0.01)
     g = find_gait(p, ctrl)
-    eps, K, T = 1e-5, 60, []
-    for s in (1, -1):
-        d = np.zeros(K)
-        d[0] = s * eps
-        tr = simulate(p, ctrl, g.state, steps=K, terrain=slope_terrain(0.0), disturbances=d, rtol=1e-13, atol=1e-14,
-                      record=False)
-        T.append(np.diff(np.concatenate([[0.0], tr.impacts.t])))
-    fd = math.sqrt(np.sum(((T[0] - T[1]) / (2 * eps)) ** 2))
+    fd = step_time_gsn_by_differences(p, ctrl, g.state, 60)
     assert c["evidence"]["table"]["gsn_slope"][0] == pytest.approx(fd, rel=1e-5)
     files = robust_vs_R_figure([c], tmp_path / "r")
     assert all(f.stat().st_size > 1000 for f in files)

@@ -3,12 +3,11 @@ flagged, the optimum's GSN against finite-difference simulations, bad options na
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
-from semifoot_gen import UVPDW, ConvexFootParams, InputError, find_gait, optimise_foot, simulate, slope_terrain
+from conftest import step_time_gsn_by_differences
+from semifoot_gen import UVPDW, ConvexFootParams, InputError, find_gait, optimise_foot
 from semifoot_gen.analysis.optimise_robust import ShapeGaits, robust_options, robust_value
 
 P = ConvexFootParams(rho0=0.4)
@@ -52,16 +51,7 @@ def test_gsn_optimum_beats_the_paper_foot_and_matches_finite_differences():
     ctrl = UVPDW(phi=0.01)
     p = o.params.replace(gamma=0.0)
     g = find_gait(p, ctrl, guess=ShapeGaits(P, ["e"], [0.06], 0.01, robust_options(None), {}).gait([o.x["e"]])[1])
-    eps, K = 1e-5, 120
-    T = []
-    for s in (1, -1):
-        d = np.zeros(K)
-        d[0] = s * eps
-        tr = simulate(p, ctrl, g.state, steps=K, terrain=slope_terrain(0.0), disturbances=d, rtol=1e-13, atol=1e-14,
-                      record=False)
-        T.append(np.diff(np.concatenate([[0.0], tr.impacts.t])))
-    fd = (T[0] - T[1]) / (2 * eps)
-    assert o.value == pytest.approx(math.sqrt(np.sum(fd ** 2)), rel=1e-5)
+    assert o.value == pytest.approx(step_time_gsn_by_differences(p, ctrl, g.state, 120), rel=1e-5)
 
 
 def test_robust_options_are_checked():
