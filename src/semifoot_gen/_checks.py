@@ -142,3 +142,10 @@ def check_grid_memory(n_points, bytes_per_point, what: str, available=None) -> N
             f"{what}: {int(n_points):,} points need about {need / GiB:.3g} GiB of memory, more than the limit of "
             f"{limit / GiB:.3g} GiB ({MEMORY_FRACTION:.0%} of the {avail / GiB:.3g} GiB available); use fewer points"
         )
+
+
+def count(value, name: str, what: str = "") -> int:
+    """``value`` as an int if it is a whole number >= 1 (int or numpy integer, not bool); InputError naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InputError(f"{name}={value!r} must be an integer >= 1" + (f" ({what})" if what else ""))
+    return int(value)

@@ -10,14 +10,12 @@ so the store holds the same numbers.  A cell whose walk raises is recorded
 
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
 
 from semifoot_gen.analysis.basin_walk import walk_cells
 import semifoot_gen.atlases.rows as R
-from semifoot_gen.atlases.meta import versions
 from semifoot_gen.atlases.spec import canonical
 from semifoot_gen.atlases.store import MARKER, SUMS
 
@@ -77,18 +75,14 @@ def run_chunk(spec: R.RowSpec, index: tuple, sizes: dict) -> dict:
     X = spec.inputs["cells"][spec.region(index)]
     out = _walk(spec, X)
     out = {"cell_state": X, "outcome": out["outcome"].astype(np.int8), "steps": out["steps"].astype(np.int64),
-           "status": np.asarray([s[: R.STATUS_WIDTH] for s in out["status"]], dtype=f"<U{R.STATUS_WIDTH}")}
+           "status": R.statuses(out["status"])}
     return {"index": tuple(index), "arrays": out, "seconds": time.perf_counter() - t0, "points": int(X.shape[0])}
 
 
 def attributes(spec: R.RowSpec) -> dict:
-    """The Dataset's attrs (plain strings and numbers; structured ones as JSON)."""
+    """The Dataset's attrs (rows.attributes under this store's title)."""
     fp = spec.fingerprint()
-    return {"title": f"semifoot_gen basin cells: {fp['model']}, {fp['controller']['type']}",
-            "model": fp["model"], "params": json.dumps(fp["params"], sort_keys=True),
-            "controller": json.dumps(fp["controller"], sort_keys=True),
-            "problem": json.dumps(spec.problem, sort_keys=True), "chunk_shape": list(spec.chunk),
-            "versions": json.dumps(versions(), sort_keys=True)}
+    return R.attributes(spec, f"basin cells: {fp['model']}, {fp['controller']['type']}")
 
 
 def template(spec: R.RowSpec, sizes: dict, attrs: dict):

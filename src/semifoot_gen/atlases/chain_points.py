@@ -11,14 +11,12 @@ transitions raise is a failed row (its ``status``), never a failed chunk.
 
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
 
 import semifoot_gen.analysis.chain_rows as CR
 import semifoot_gen.atlases.rows as R
-from semifoot_gen.atlases.meta import versions
 from semifoot_gen.atlases.spec import canonical
 from semifoot_gen.atlases.store import MARKER, SUMS
 
@@ -86,20 +84,16 @@ def run_chunk(spec: R.RowSpec, index: tuple, sizes: dict) -> dict:
     sl = spec.region(index)
     X, lay = spec.inputs["states"][sl], spec.inputs["layers"][sl]
     out = CR.rows(problem_of(spec), X, lay)
-    out["status"] = np.asarray([s[: R.STATUS_WIDTH] for s in out["status"]], dtype=f"<U{R.STATUS_WIDTH}")
+    out["status"] = R.statuses(out["status"])
     out["state"], out["layer"] = X, lay
     return {"index": tuple(index), "arrays": out, "seconds": time.perf_counter() - t0, "points": int(X.shape[0])}
 
 
 def attributes(spec: R.RowSpec) -> dict:
-    """The Dataset's attrs (plain strings and numbers; structured ones as JSON)."""
+    """The Dataset's attrs (rows.attributes under this store's title)."""
     fp = spec.fingerprint()
-    return {"title": f"semifoot_gen MFPT transition rows: {fp['model']}, {fp['controller']['type']}, "
-                     f"{spec.problem['terrain']} terrain",
-            "model": fp["model"], "params": json.dumps(fp["params"], sort_keys=True),
-            "controller": json.dumps(fp["controller"], sort_keys=True),
-            "problem": json.dumps(spec.problem, sort_keys=True), "chunk_shape": list(spec.chunk),
-            "versions": json.dumps(versions(), sort_keys=True)}
+    return R.attributes(spec, f"MFPT transition rows: {fp['model']}, {fp['controller']['type']}, "
+                              f"{spec.problem['terrain']} terrain")
 
 
 def template(spec: R.RowSpec, sizes: dict, attrs: dict):

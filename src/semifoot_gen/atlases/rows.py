@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 
 import numpy as np
 
+from semifoot_gen._checks import count
+from semifoot_gen.atlases.meta import versions
 from semifoot_gen.atlases.spec import AtlasSpec, _plain
 from semifoot_gen.atlases.store import MARKER, STATUS_WIDTH, SUMS
 from semifoot_gen.errors import InputError
@@ -65,10 +68,8 @@ def make_row_spec(params, controller, kind: str, problem: dict, inputs: dict, ch
     if len(n) != 1 or min(n) < 1:
         raise InputError(f"{kind}: the inputs must share one number of rows >= 1; got {sorted(n)}")
     (n,) = n
-    c = default_chunk if chunk is None else chunk
-    if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or c < 1:
-        raise InputError(f"chunk={chunk!r} must be an integer >= 1 (cells per chunk)")
-    return RowSpec(params, controller, (AXIS,), (np.arange(n, dtype=float),), ("cells",), (min(int(c), n),),
+    c = default_chunk if chunk is None else count(chunk, "chunk", "cells per chunk")
+    return RowSpec(params, controller, (AXIS,), (np.arange(n, dtype=float),), ("cells",), (min(c, n),),
                    {}, kind, problem, {k: np.asarray(v) for k, v in inputs.items()}, dict(objects or {}))
 
 
@@ -90,6 +91,20 @@ def template(spec: RowSpec, empty: dict, dims: dict, attrs: dict, units: dict, d
 
 def status_array(n: int) -> np.ndarray:
     return np.full(n, "", dtype=f"<U{STATUS_WIDTH}")
+
+
+def statuses(texts) -> np.ndarray:
+    """The rows' status texts as the store's fixed-width strings (cut to STATUS_WIDTH)."""
+    return np.asarray([t[:STATUS_WIDTH] for t in texts], dtype=f"<U{STATUS_WIDTH}")
+
+
+def attributes(spec: RowSpec, title: str) -> dict:
+    """The Dataset's attrs (plain strings and numbers; structured ones as JSON), headed by ``title``."""
+    fp = spec.fingerprint()
+    return {"title": f"semifoot_gen {title}", "model": fp["model"], "params": json.dumps(fp["params"], sort_keys=True),
+            "controller": json.dumps(fp["controller"], sort_keys=True),
+            "problem": json.dumps(spec.problem, sort_keys=True), "chunk_shape": list(spec.chunk),
+            "versions": json.dumps(versions(), sort_keys=True)}
 
 
 def read_rows(path, names) -> dict:
